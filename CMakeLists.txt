@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.18)
+project(facet VERSION 0.1 LANGUAGES CXX)
+
+option(FACET_BUILD_TESTS "Build the Catch2 test program" ON)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# -O2 everywhere (the project's rule), not CMake's default -O3 for Release.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2")
+
+find_package(PkgConfig REQUIRED)
+# bullet-float64.pc gives the double-precision libraries and -DBT_USE_DOUBLE_PRECISION;
+# CMake's own FindBullet would silently pick the float build.
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+set(FACET_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+
+add_library(facet_core STATIC
+  src/geometry/hull.cpp
+  src/geometry/polyhedron.cpp
+  src/geometry/mass_properties.cpp
+  src/geometry/dice.cpp
+  src/integrate/integrator.cpp
+  src/collision/exact_manifold.cpp
+  src/collision/sphere_contacts.cpp
+  src/collision/patch.cpp
+  src/collision/bullet_world.cpp
+  src/contact/materials.cpp
+  src/contact/laws.cpp
+  src/contact/restitution.cpp
+  src/core/model.cpp
+  src/core/world.cpp
+  src/core/scenarios.cpp
+)
+target_include_directories(facet_core PUBLIC src)
+target_link_libraries(facet_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::BULLET)
+target_compile_options(facet_core PRIVATE ${FACET_WARNINGS})
+
+add_executable(facet src/cli/main.cpp src/cli/bench.cpp)
+target_link_libraries(facet PRIVATE facet_core)
+target_compile_options(facet PRIVATE ${FACET_WARNINGS})
+
+if(FACET_BUILD_TESTS)
+  find_package(Catch2 2 REQUIRED)
+  enable_testing()
+  file(GLOB FACET_TEST_SOURCES CONFIGURE_DEPENDS tests/test_*.cpp)
+  add_executable(facet_tests
+    tests/main.cpp
+    ${FACET_TEST_SOURCES}
+  )
+  target_link_libraries(facet_tests PRIVATE facet_core Catch2::Catch2 PkgConfig::BULLET)
+  target_compile_options(facet_tests PRIVATE ${FACET_WARNINGS})
+  include(Catch)
+  catch_discover_tests(facet_tests)
+endif()

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package facet needs to build, test, render and chart.
+# Run as root on a fresh machine: bash scripts/install-deps.sh
+set -euo pipefail
+PACKAGES=(
+  build-essential cmake pkg-config g++ clang-format
+  libbullet-dev libbullet-extras-dev
+  libeigen3-dev
+  libassimp-dev
+  libosmesa6-dev libpng-dev ffmpeg
+  catch2
+  libtomlplusplus-dev nlohmann-json3-dev
+)
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install-deps.sh: must run as root (it calls apt-get)" >&2
+  exit 1
+fi
+export DEBIAN_FRONTEND=noninteractive
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps.sh: installing ${missing[*]}"
+  apt-get update -q
+  apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
+  echo "install-deps.sh: all ${#PACKAGES[@]} packages already installed"
+fi

@@ -1,0 +1,36 @@
+// The facet command line: a thin layer over the library, no physics here.
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "cli/commands.h"
+
+namespace {
+
+void usage(std::ostream& o) {
+  o << "facet: DEM of real-shaped particles (dice, spheres) in hoppers\n"
+       "usage:\n"
+       "  facet bench heap      time per step of a settled heap of 322 mixed rounded dice, by stage\n"
+       "  facet bench spheres   the same for 322 spheres in the 45 x 2.5 cm slice at dt = 1e-5 s\n"
+       "  facet demo [--out DIR] drop dice into a box and write their trajectory (CSV)\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "--help")) {
+    usage(argc < 2 ? std::cerr : std::cout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string cmd = argv[1];
+  try {
+    if (cmd == "bench") return facet::cli::bench(argc - 2, argv + 2);
+    if (cmd == "demo") return facet::cli::demo(argc - 2, argv + 2);
+  } catch (const std::exception& e) {
+    std::cerr << "facet " << cmd << ": error: " << e.what() << "\n";
+    return 1;
+  }
+  std::cerr << "facet: unknown command '" << cmd << "'\n";
+  usage(std::cerr);
+  return 2;
+}

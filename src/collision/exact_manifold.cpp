@@ -1,0 +1,331 @@
+#include "collision/exact_manifold.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace facet {
+
+void posePolyhedron(const ConvexPolyhedron& core, double radius, const Quat& q, const Vec3& x, PosedPolyhedron& out) {
+  out.core = &core;
+  out.radius = radius;
+  const Mat3 R = q.toRotationMatrix();
+  const auto& vs = core.verts();
+  out.verts.resize(vs.size());
+  for (size_t i = 0; i < vs.size(); ++i) out.verts[i] = R * vs[i] + x;
+  const auto& fs = core.faces();
+  out.normals.resize(fs.size());
+  out.offsets.resize(fs.size());
+  for (size_t i = 0; i < fs.size(); ++i) {
+    out.normals[i] = R * fs[i].normal;
+    out.offsets[i] = fs[i].offset + out.normals[i].dot(x);
+  }
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Closest point on segment [a, b] to p; t in [0, 1].
+inline double segmentClosest(const Vec3& a, const Vec3& b, const Vec3& p, Vec3& q) {
+  const Vec3 d = b - a;
+  const double t = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+  q = a + t * d;
+  return t;
+}
+
+// Closest point of p on core P using only faces in `mask` (bit f set) for the polygon
+// tests; `mask` = all ones uses every face.
+double closestMasked(const PosedPolyhedron& P, const Vec3& p, uint64_t mask, Vec3& q, int& kind, int& index) {
+  const ConvexPolyhedron& core = *P.core;
+  const int nf = static_cast<int>(P.normals.size());
+  double maxsd = -kInf;
+  int maxf = 0;
+  for (int f = 0; f < nf; ++f) {
+    const double sd = P.normals[f].dot(p) - P.offsets[f];
+    if (sd > maxsd) maxsd = sd, maxf = f;
+  }
+  if (maxsd <= 0 && !P.thin) {  // inside the core
+    q = p - maxsd * P.normals[maxf];
+    kind = 0;
+    index = maxf;
+    return maxsd;
+  }
+  double best2 = kInf;
+  for (int f = 0; f < nf; ++f) {
+    if (f < 64 && !((mask >> f) & 1)) continue;
+    const Vec3& n = P.normals[f];
+    const double sd = n.dot(p) - P.offsets[f];
+    if (sd < 0) continue;  // back-facing: cannot hold the closest point
+    const Vec3 pp = p - sd * n;
+    const auto& fv = core.faces()[f].verts;
+    const int m = static_cast<int>(fv.size());
+    bool inside = true;
+    for (int k = 0; k < m; ++k) {
+      const Vec3& a = P.verts[fv[k]];
+      const Vec3& b = P.verts[fv[(k + 1) % m]];
+      if ((b - a).cross(pp - a).dot(n) < 0) {
+        inside = false;
+        Vec3 c;
+        const double t = segmentClosest(a, b, p, c);
+        const double d2 = (p - c).squaredNorm();
+        if (d2 < best2) {
+          best2 = d2;
+          q = c;
+          if (t <= 0) {
+            kind = 2, index = fv[k];
+          } else if (t >= 1) {
+            kind = 2, index = fv[(k + 1) % m];
+          } else {
+            kind = 1, index = core.faceEdges(f)[k];
+          }
+        }
+      }
+    }
+    if (inside) {
+      q = pp;
+      kind = 0;
+      index = f;
+      return sd;
+    }
+  }
+  return std::sqrt(best2);
+}
+
+inline void emit(std::vector<ContactPoint>& out, const Vec3& pa, const Vec3& pb, double d, double ra, double rb,
+                 uint32_t key) {
+  // pa on core A, pb on core B, d = |pb - pa| > 0.
+  const Vec3 n = (pb - pa) / d;
+  const double depth = ra + rb - d;
+  out.push_back({pa + n * (ra - 0.5 * depth), n, depth, key});
+}
+
+}  // namespace
+
+double closestOnCore(const PosedPolyhedron& P, const Vec3& p, Vec3& q, int& kind, int& index) {
+  return closestMasked(P, p, ~uint64_t(0), q, kind, index);
+}
+
+int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, const Vec3& n_hint, double extra,
+                        std::vector<ContactPoint>& out) {
+  const size_t start = out.size();
+  const double R = A.radius + B.radius + extra;
+  const Vec3 n = n_hint.normalized();
+  double hA = -kInf, hB = kInf;
+  for (const Vec3& v : A.verts) hA = std::max(hA, v.dot(n));
+  for (const Vec3& v : B.verts) hB = std::min(hB, v.dot(n));
+  const double loA = hB - R, hiB = hA + R;
+  const int nva = static_cast<int>(A.verts.size()), nvb = static_cast<int>(B.verts.size());
+  // Candidate vertices (bit per vertex; shapes beyond 64 vertices fall back to a vector).
+  std::vector<char> candA(nva), candB(nvb);
+  for (int i = 0; i < nva; ++i) candA[i] = A.verts[i].dot(n) >= loA;
+  for (int i = 0; i < nvb; ++i) candB[i] = B.verts[i].dot(n) <= hiB;
+  auto faceMask = [](const PosedPolyhedron& P, const std::vector<char>& cand) {
+    uint64_t m = 0;
+    const auto& faces = P.core->faces();
+    for (size_t f = 0; f < faces.size(); ++f) {
+      if (f >= 64) return ~uint64_t(0);
+      for (int v : faces[f].verts)
+        if (cand[v]) {
+          m |= uint64_t(1) << f;
+          break;
+        }
+    }
+    return m;
+  };
+  const uint64_t maskA = faceMask(A, candA), maskB = faceMask(B, candB);
+
+  // Vertices of A against core B.
+  std::vector<int> vvPartner(nva, -1);
+  for (int i = 0; i < nva; ++i) {
+    if (!candA[i]) continue;
+    Vec3 q;
+    int kind = 0, idx = 0;
+    const double d = closestMasked(B, A.verts[i], maskB, q, kind, idx);
+    if (d >= R) continue;
+    if (d <= 1e-15) {  // vertex inside core B: depth from the nearest face
+      const int f = idx;
+      const Vec3 nn = -B.normals[f];
+      const double depth = A.radius + B.radius - d;
+      out.push_back({A.verts[i] + nn * (A.radius - 0.5 * depth), nn, depth,
+                     featureKey(FeatureKind::VertexA, i, 0)});
+      continue;
+    }
+    if (kind == 2) vvPartner[i] = idx;
+    emit(out, A.verts[i], q, d, A.radius, B.radius, featureKey(FeatureKind::VertexA, i, 0));
+  }
+  // Vertices of B against core A.
+  for (int j = 0; j < nvb; ++j) {
+    if (!candB[j]) continue;
+    Vec3 q;
+    int kind = 0, idx = 0;
+    const double d = closestMasked(A, B.verts[j], maskA, q, kind, idx);
+    if (d >= R) continue;
+    if (kind == 2 && vvPartner[idx] == j) continue;  // vertex-vertex, already counted from A
+    if (d <= 1e-15) {
+      const Vec3 nn = A.normals[idx];
+      const double depth = A.radius + B.radius - d;
+      out.push_back({B.verts[j] - nn * (B.radius - 0.5 * depth), nn, depth,
+                     featureKey(FeatureKind::VertexB, j, 0)});
+      continue;
+    }
+    emit(out, q, B.verts[j], d, A.radius, B.radius, featureKey(FeatureKind::VertexB, j, 0));
+  }
+  // Edge-edge pairs with interior closest points.
+  const auto& ea = A.core->edges();
+  const auto& eb = B.core->edges();
+  for (int i = 0; i < static_cast<int>(ea.size()); ++i) {
+    if (!candA[ea[i].a] && !candA[ea[i].b]) continue;
+    const Vec3& p1 = A.verts[ea[i].a];
+    const Vec3 d1 = A.verts[ea[i].b] - p1;
+    const double a = d1.squaredNorm();
+    for (int j = 0; j < static_cast<int>(eb.size()); ++j) {
+      if (!candB[eb[j].a] && !candB[eb[j].b]) continue;
+      const Vec3& p2 = B.verts[eb[j].a];
+      const Vec3 d2 = B.verts[eb[j].b] - p2;
+      const double e = d2.squaredNorm(), b = d1.dot(d2);
+      const double denom = a * e - b * b;
+      if (denom <= 1e-12 * a * e) continue;  // parallel: covered by the vertex tests
+      const Vec3 r = p1 - p2;
+      const double c = d1.dot(r), f = d2.dot(r);
+      const double s = (b * f - c * e) / denom;
+      const double t = (a * f - b * c) / denom;
+      if (!(s > 0 && s < 1 && t > 0 && t < 1)) continue;
+      const Vec3 c1 = p1 + s * d1, c2 = p2 + t * d2;
+      const double dist = (c2 - c1).norm();
+      if (dist >= R || dist <= 1e-15) continue;
+      emit(out, c1, c2, dist, A.radius, B.radius, featureKey(FeatureKind::EdgeEdge, i, j));
+    }
+  }
+  return static_cast<int>(out.size() - start);
+}
+
+int planeContacts(const PosedPolyhedron& A, const Vec3& m, double c, double extra, std::vector<ContactPoint>& out) {
+  // Wall solid: {x : m . x <= c}; m is the wall's outward normal (towards the particle).
+  int count = 0;
+  for (int i = 0; i < static_cast<int>(A.verts.size()); ++i) {
+    const double h = m.dot(A.verts[i]) - c;
+    const double depth = A.radius - h;
+    if (depth <= -extra) continue;
+    out.push_back({A.verts[i] - m * (A.radius - 0.5 * depth), -m, depth, featureKey(FeatureKind::VertexA, i, 0)});
+    ++count;
+  }
+  return count;
+}
+
+namespace {
+
+// Separation of B from A along axis n (pointing from A to B): min_B - max_A.
+inline double axisSeparation(const PosedPolyhedron& A, const PosedPolyhedron& B, const Vec3& n) {
+  double maxA = -kInf, minB = kInf;
+  for (const Vec3& v : A.verts) maxA = std::max(maxA, v.dot(n));
+  for (const Vec3& v : B.verts) minB = std::min(minB, v.dot(n));
+  return minB - maxA;
+}
+
+Vec3 centroid(const std::vector<Vec3>& vs) {
+  Vec3 c = Vec3::Zero();
+  for (const Vec3& v : vs) c += v;
+  return c / static_cast<double>(vs.size());
+}
+
+// Clips polygon `poly` against the half-space n . x <= d.
+void clipPolygon(std::vector<Vec3>& poly, const Vec3& n, double d) {
+  std::vector<Vec3> out;
+  const size_t m = poly.size();
+  for (size_t k = 0; k < m; ++k) {
+    const Vec3& a = poly[k];
+    const Vec3& b = poly[(k + 1) % m];
+    const double da = n.dot(a) - d, db = n.dot(b) - d;
+    if (da <= 0) out.push_back(a);
+    if ((da < 0 && db > 0) || (da > 0 && db < 0)) out.push_back(a + (b - a) * (da / (da - db)));
+  }
+  poly.swap(out);
+}
+
+}  // namespace
+
+int sharpPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, std::vector<ContactPoint>& out) {
+  const Vec3 cA = centroid(A.verts), cB = centroid(B.verts);
+  // Face axes of A (normal from A to B), of B (minus its normal), then edge-edge axes.
+  double best = -kInf;
+  int bestType = -1, bestIdx = -1, bestEa = -1, bestEb = -1;
+  Vec3 bestN = Vec3::Zero();
+  for (int f = 0; f < static_cast<int>(A.normals.size()); ++f) {
+    const double s = axisSeparation(A, B, A.normals[f]);
+    if (s > 0) return 0;
+    if (s > best) best = s, bestType = 0, bestIdx = f, bestN = A.normals[f];
+  }
+  for (int f = 0; f < static_cast<int>(B.normals.size()); ++f) {
+    const double s = axisSeparation(A, B, -B.normals[f]);
+    if (s > 0) return 0;
+    if (s > best + 1e-12) best = s, bestType = 1, bestIdx = f, bestN = -B.normals[f];
+  }
+  const double faceBest = best;
+  const auto& ea = A.core->edges();
+  const auto& eb = B.core->edges();
+  for (int i = 0; i < static_cast<int>(ea.size()); ++i) {
+    const Vec3 da = A.verts[ea[i].b] - A.verts[ea[i].a];
+    for (int j = 0; j < static_cast<int>(eb.size()); ++j) {
+      const Vec3 db = B.verts[eb[j].b] - B.verts[eb[j].a];
+      Vec3 n = da.cross(db);
+      const double len = n.norm();
+      if (len < 1e-9 * da.norm() * db.norm()) continue;
+      n /= len;
+      if (n.dot(cB - cA) < 0) n = -n;
+      const double s = axisSeparation(A, B, n);
+      if (s > 0) return 0;
+      // Prefer a face axis unless an edge axis is clearly better (stable patches).
+      if (s > best && s > faceBest + 1e-9 * (1 + std::abs(faceBest))) best = s, bestType = 2, bestEa = i, bestEb = j, bestN = n;
+    }
+  }
+  const size_t start = out.size();
+  if (bestType == 2) {
+    const Vec3& p1 = A.verts[ea[bestEa].a];
+    const Vec3 d1 = A.verts[ea[bestEa].b] - p1;
+    const Vec3& p2 = B.verts[eb[bestEb].a];
+    const Vec3 d2 = B.verts[eb[bestEb].b] - p2;
+    const double a = d1.squaredNorm(), e = d2.squaredNorm(), b = d1.dot(d2);
+    const Vec3 r = p1 - p2;
+    const double c = d1.dot(r), f = d2.dot(r);
+    const double denom = a * e - b * b;
+    const double s = std::clamp((b * f - c * e) / denom, 0.0, 1.0);
+    const double t = std::clamp((a * f - b * c) / denom, 0.0, 1.0);
+    const Vec3 c1 = p1 + s * d1, c2 = p2 + t * d2;
+    out.push_back({0.5 * (c1 + c2), bestN, -best, featureKey(FeatureKind::EdgeEdge, bestEa, bestEb)});
+    return 1;
+  }
+  // Reference face on A (type 0) or B (type 1); incident face: the other body's face most
+  // anti-parallel to the reference normal.
+  const PosedPolyhedron& Ref = bestType == 0 ? A : B;
+  const PosedPolyhedron& Inc = bestType == 0 ? B : A;
+  const Vec3 nref = Ref.normals[bestIdx];
+  int inc = 0;
+  double most = kInf;
+  for (int f = 0; f < static_cast<int>(Inc.normals.size()); ++f) {
+    const double d = Inc.normals[f].dot(nref);
+    if (d < most) most = d, inc = f;
+  }
+  std::vector<Vec3> poly;
+  for (int v : Inc.core->faces()[inc].verts) poly.push_back(Inc.verts[v]);
+  const auto& rv = Ref.core->faces()[bestIdx].verts;
+  const int m = static_cast<int>(rv.size());
+  for (int k = 0; k < m && !poly.empty(); ++k) {
+    const Vec3& a = Ref.verts[rv[k]];
+    const Vec3& b = Ref.verts[rv[(k + 1) % m]];
+    const Vec3 side = (b - a).cross(nref).normalized();  // outward side-plane normal
+    clipPolygon(poly, side, side.dot(a));
+  }
+  const double dref = Ref.offsets[bestIdx];
+  int k = 0;
+  for (const Vec3& p : poly) {
+    const double depth = dref - nref.dot(p);
+    if (depth <= 0) continue;
+    // Point halfway between the incident point and its projection on the reference face.
+    const Vec3 mid = p + nref * (0.5 * depth);
+    out.push_back({mid, bestN, depth, featureKey(FeatureKind::Single, bestIdx, k++)});
+  }
+  return static_cast<int>(out.size() - start);
+}
+
+}  // namespace facet

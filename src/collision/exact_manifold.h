@@ -1,0 +1,32 @@
+// Exact contact manifolds of rounded convex polyhedra (a core swept by a sphere).
+//
+// Bullet gives only a contact direction n; this layer finds every contact point exactly:
+// with hA = max over core A of x.n and hB = min over core B, only features of A above
+// hB - R and of B below hA + R (R = rA + rB + extra) can touch. That holds for any unit n,
+// so an inexact direction only widens the slab. Among those features, each vertex of one
+// core is tested against the other core (closest point on a face, edge or vertex), and each
+// pair of edges whose closest points are interior to both. A contact exists where the
+// distance d < R; its depth is rA + rB - d and its normal points along the closest points.
+#pragma once
+#include "collision/contact.h"
+
+namespace facet {
+
+// Closest point of the posed core to p. Returns the signed distance (negative inside the
+// core), writes the closest point, and the closest feature: kind 0 face, 1 edge, 2 vertex.
+double closestOnCore(const PosedPolyhedron& P, const Vec3& p, Vec3& q, int& kind, int& index);
+
+// Appends the contact points of A and B whose depth exceeds -extra (m). Returns the count.
+int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, const Vec3& n_hint, double extra,
+                        std::vector<ContactPoint>& out);
+
+// Polyhedron against the half-space {x : n . x <= offset}; normal of the records = n
+// (from the particle into the wall).
+int planeContacts(const PosedPolyhedron& A, const Vec3& n, double offset, double extra,
+                  std::vector<ContactPoint>& out);
+
+// Sharp polyhedra (both radii 0): exact separating-axis test, then the incident face
+// clipped against the reference face, depths along the reference normal.
+int sharpPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, std::vector<ContactPoint>& out);
+
+}  // namespace facet

@@ -1,0 +1,220 @@
+#include "core/model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "contact/restitution.h"
+#include "geometry/mass_properties.h"
+
+namespace facet {
+
+Shape makeSphere(double radius, const std::string& name) {
+  if (!(radius > 0)) throw ModelError("sphere '" + name + "': radius must be > 0 m");
+  Shape s;
+  s.name = name;
+  s.type = ShapeType::Sphere;
+  s.radius = radius;
+  s.bounding_radius = radius;
+  s.volume = 4.0 / 3.0 * kPi * radius * radius * radius;
+  const double i = 0.4 * s.volume * radius * radius;
+  s.inertia_per_density = Vec3(i, i, i);
+  return s;
+}
+
+Shape makePolyhedron(const ConvexPolyhedron& core, double rounding, const std::string& name, Mat3* to_body_R,
+                     Vec3* to_body_c) {
+  if (rounding < 0) throw ModelError("shape '" + name + "': rounding radius must be >= 0 m");
+  const MassProperties mp = massFromMoments(rounding > 0 ? roundedPolyhedronMoments(core, rounding)
+                                                         : polyhedronMoments(core));
+  Shape s;
+  s.name = name;
+  s.type = ShapeType::Polyhedron;
+  s.radius = rounding;
+  const Mat3 R = mp.principalAxes;
+  s.core = core.transformed(R.transpose(), -R.transpose() * mp.com);
+  s.volume = mp.volume;
+  s.inertia_per_density = mp.principalPerDensity;
+  s.bounding_radius = s.core.boundingRadius() + rounding;
+  if (to_body_R) *to_body_R = R;
+  if (to_body_c) *to_body_c = mp.com;
+  return s;
+}
+
+Shape makePlane(const std::string& name) {
+  Shape s;
+  s.name = name;
+  s.type = ShapeType::Plane;
+  return s;
+}
+
+Shape makeBox(const Vec3& h, const std::string& name) {
+  std::vector<Vec3> p;
+  for (int i = 0; i < 8; ++i) p.push_back({i & 1 ? h.x() : -h.x(), i & 2 ? h.y() : -h.y(), i & 4 ? h.z() : -h.z()});
+  Shape s;
+  s.name = name;
+  s.type = ShapeType::Polyhedron;
+  s.core = ConvexPolyhedron::fromPoints(p);
+  s.bounding_radius = h.norm();
+  return s;
+}
+
+Shape makeTriangle(const Vec3& a, const Vec3& b, const Vec3& c, const std::string& name) {
+  const Vec3 g = (a + b + c) / 3;
+  Shape s;
+  s.name = name;
+  s.type = ShapeType::Polyhedron;
+  s.thin = true;
+  s.core = flatPolygon({a - g, b - g, c - g});
+  s.bounding_radius = s.core.boundingRadius();
+  return s;
+}
+
+int Model::addShape(const Shape& s) {
+  shapes.push_back(s);
+  if (s.type == ShapeType::Polyhedron) has_poly_ = true;
+  return static_cast<int>(shapes.size()) - 1;
+}
+
+int Model::addMaterial(const Material& m) {
+  materials.push_back(m);
+  return static_cast<int>(materials.size()) - 1;
+}
+
+int Model::materialIndex(const std::string& name) const {
+  for (size_t i = 0; i < materials.size(); ++i)
+    if (materials[i].name == name) return static_cast<int>(i);
+  throw ModelError("unknown material '" + name + "'");
+}
+
+int Model::addParticle(int shape, int material) {
+  const Shape& s = shapes.at(shape);
+  if (s.type == ShapeType::Plane) throw ModelError("a plane cannot be a particle");
+  Body b;
+  b.shape = shape;
+  b.material = material;
+  b.kind = BodyKind::Dynamic;
+  const double rho = materials.at(material).density;
+  b.mass = rho * s.volume;
+  b.inertia = rho * s.inertia_per_density;
+  b.isotropic = (b.inertia.maxCoeff() - b.inertia.minCoeff()) <= 1e-9 * b.inertia.maxCoeff();
+  bodies.push_back(b);
+  finalized_ = false;
+  return static_cast<int>(bodies.size()) - 1;
+}
+
+int Model::addWall(int shape, int material, const Vec3& x, const Quat& q, const Motion& motion) {
+  Body b;
+  b.shape = shape;
+  b.material = material;
+  b.kind = motion.type == Motion::None ? BodyKind::Static : BodyKind::Kinematic;
+  b.motion = motion;
+  b.x0 = x;
+  b.q0 = q.normalized();
+  bodies.push_back(b);
+  finalized_ = false;
+  return static_cast<int>(bodies.size()) - 1;
+}
+
+namespace {
+
+struct Kind {
+  int shape, material;
+  double m_n, m_t;  // effective masses for normal and tangential loads (kg); 0 for walls
+  int points;       // largest number of contact points this body brings to a patch
+  bool wall;
+  bool operator<(const Kind& o) const { return std::tie(shape, material, wall) < std::tie(o.shape, o.material, o.wall); }
+};
+
+}  // namespace
+
+void Model::finalize(double impact_speed) {
+  if (!(options.dt > 0) || !std::isfinite(options.dt))
+    throw ModelError("time step dt = " + std::to_string(options.dt) + " s is invalid; expected > 0");
+  if (materials.empty()) throw ModelError("the model has no materials");
+  pairs_ = PairTable(materials, pair_overrides);
+  stability_ = StabilityInfo{};
+  // Distinct body kinds present.
+  std::set<Kind> kinds;
+  for (const Body& b : bodies) {
+    const Shape& s = shapes[b.shape];
+    Kind k{b.shape, b.material, 0, 0, 1, b.kind != BodyKind::Dynamic};
+    if (!k.wall) {
+      const double imin = b.inertia.minCoeff();
+      const double rho = s.type == ShapeType::Sphere ? s.radius : s.bounding_radius;
+      // A contact at lever arm rho loads the body through 1/m + rho^2 / I_min at worst.
+      k.m_t = 1.0 / (1.0 / b.mass + rho * rho / imin);
+      k.m_n = s.type == ShapeType::Sphere ? b.mass : k.m_t;
+    }
+    if (s.type == ShapeType::Polyhedron) k.points = s.core.maxFaceVertices();
+    kinds.insert(k);
+  }
+  double dtc = 1e300, tc = 1e300;
+  auto firstBody = [&](const Kind& k) -> const Body* {
+    for (const Body& b : bodies)
+      if (b.shape == k.shape && b.material == k.material && b.kind == BodyKind::Dynamic) return &b;
+    return nullptr;
+  };
+  for (auto i = kinds.begin(); i != kinds.end(); ++i) {
+    if (i->wall) continue;
+    for (auto j = kinds.begin(); j != kinds.end(); ++j) {
+      if (!j->wall && *j < *i) continue;  // each particle pair once
+      const PairParams& p = pairs_.get(i->material, j->material);
+      const Shape& si = shapes[i->shape];
+      const Shape& sj = shapes[j->shape];
+      const double inv_n = 1.0 / i->m_n + (j->wall ? 0.0 : 1.0 / j->m_n);
+      const double inv_t = 1.0 / i->m_t + (j->wall ? 0.0 : 1.0 / j->m_t);
+      const Body* bj = j->wall ? nullptr : firstBody(*j);
+      const double mstar = 1.0 / (1.0 / firstBody(*i)->mass + (bj ? 1.0 / bj->mass : 0.0));
+      // A face-face patch has at most as many corners as its two faces together.
+      const int points = sj.type == ShapeType::Plane ? i->points : std::max(1, i->points + j->points - 1);
+      const double ri = si.radius;
+      const double rj = sj.type == ShapeType::Plane ? 0.0 : sj.radius;
+      const double rstar = (ri > 0 && rj > 0) ? ri * rj / (ri + rj) : std::max(ri, rj);
+      double kn = p.kn, kt = p.kt, contact = 0;
+      if (p.law == NormalLaw::Hertz) {
+        // Stiffness at the peak overlap of an impact at `impact_speed`.
+        const double R = std::max(rstar, 1e-12);
+        const double dmax = std::pow(15 * mstar * impact_speed * impact_speed / (16 * p.E_eff * std::sqrt(R)), 0.4);
+        kn = 2 * p.E_eff * std::sqrt(R * dmax);
+        kt = 8 * p.G_eff * std::sqrt(R * dmax);
+        contact = 2.87 * std::pow(mstar * mstar / (R * p.E_eff * p.E_eff * impact_speed), 0.2);
+      } else {
+        contact = linearContactTime(p.zeta, kn, mstar);
+      }
+      // Upper bound of the pair's highest frequency: lambda_max(M^-1 K) <= sum of the parts.
+      const double w2 = points * kn * inv_n + kt * inv_t;
+      const double zeta = p.law == NormalLaw::Linear ? p.zeta : 0.0;
+      const double dt_pair = 2.0 / std::sqrt(w2) * (std::sqrt(1 + zeta * zeta) - zeta);
+      if (dt_pair < dtc) {
+        std::ostringstream why;
+        why << si.name << " ('" << materials[i->material].name << "') against " << (j->wall ? "wall " : "")
+            << sj.name << " ('" << materials[j->material].name << "'): kn = " << kn << " N/m at up to " << points
+            << " points, kt = " << kt << " N/m, effective masses " << 1.0 / inv_n << " kg (normal) and "
+            << 1.0 / inv_t << " kg (tangential), damping ratio " << zeta;
+        dtc = dt_pair;
+        stability_.limiting = why.str();
+      }
+      tc = std::min(tc, contact);
+    }
+  }
+  stability_.dt_critical = dtc;
+  stability_.contact_time = tc;
+  stability_.steps_per_contact = tc / options.dt;
+  if (dtc < 1e300 && options.dt > dtc) {
+    std::ostringstream s;
+    s << "time step dt = " << options.dt << " s exceeds the stability limit " << dtc << " s of the stiffest, lightest "
+      << "contact, " << stability_.limiting << "; use dt <= " << dtc << " s (contact time " << tc << " s)";
+    throw ModelError(s.str());
+  }
+  if (tc < 1e300 && stability_.steps_per_contact < 20) {
+    std::ostringstream s;
+    s << "only " << stability_.steps_per_contact << " steps per contact (contact time " << tc << " s, dt "
+      << options.dt << " s); about 20 or more are needed for accurate restitution";
+    stability_.warnings.push_back(s.str());
+  }
+  finalized_ = true;
+}
+
+}  // namespace facet

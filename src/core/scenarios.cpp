@@ -1,0 +1,141 @@
+#include "core/scenarios.h"
+
+#include <cmath>
+#include <random>
+
+#include "core/world.h"
+
+namespace facet {
+
+Material seedDiceMaterial(DieKind kind) {
+  const DieSpec& d = seedDie(kind);
+  Material m;
+  m.name = d.name;
+  m.density = d.density;
+  m.kn = 5e4;
+  m.kt_over_kn = 1.0;
+  m.restitution = 0.54;
+  m.friction = 0.28;
+  return m;
+}
+
+Material seedSphereMaterial() {
+  Material m;
+  m.name = "gumball";
+  m.density = 1340;
+  m.kn = 5e4;
+  m.kt_over_kn = 1.0;
+  m.restitution = 0.59;
+  m.friction = 0.28;
+  m.rolling = 0.0005;
+  return m;
+}
+
+Material seedWallMaterial(bool for_spheres) {
+  Material m;
+  m.name = "wall";
+  m.density = 1000;
+  m.kn = 5e4;
+  m.restitution = for_spheres ? 0.59 : 0.54;
+  m.friction = 0.28;
+  m.rolling = for_spheres ? 0.019 : 0.0;
+  return m;
+}
+
+int addSeedDieShape(Model& m, DieKind kind, double rounding) {
+  const DieSpec& d = seedDie(kind);
+  const ConvexPolyhedron core = rounding > 0 ? roundedDieCore(kind, d.volume, rounding) : sharpDie(kind, d.volume);
+  return m.addShape(makePolyhedron(core, rounding, d.name));
+}
+
+void addPlaneBox(Model& m, int material, double hx, double hy) {
+  const int plane = m.addShape(makePlane("plane"));
+  // Plane body frame: surface z = 0, outward normal +z.
+  m.addWall(plane, material, Vec3::Zero(), Quat::Identity());
+  // Side walls: outward normals point into the box, towards the particles.
+  const Vec3 pos[4] = {{hx, 0, 0}, {-hx, 0, 0}, {0, hy, 0}, {0, -hy, 0}};
+  for (const Vec3& p : pos) {
+    const Vec3 n = -p.normalized();
+    m.addWall(plane, material, p, Quat::FromTwoVectors(Vec3::UnitZ(), n));
+  }
+}
+
+int buildDiceHeap(Model& m, uint64_t seed) {
+  (void)seed;
+  int wall = m.addMaterial(seedWallMaterial(false));
+  addPlaneBox(m, wall, 0.10, 0.10);
+  int shape[5], mat[5];
+  for (int k = 0; k < 5; ++k) {
+    const DieSpec& d = seedDice()[k];
+    shape[k] = addSeedDieShape(m, d.kind);
+    mat[k] = m.addMaterial(seedDiceMaterial(d.kind));
+  }
+  // The study's counts, in a random order.
+  std::vector<int> order;
+  for (int k = 0; k < 5; ++k)
+    for (int i = 0; i < seedDice()[k].count; ++i) order.push_back(k);
+  std::mt19937_64 rng(seed);
+  std::shuffle(order.begin(), order.end(), rng);
+  int first = -1;
+  for (int k : order) {
+    const int id = m.addParticle(shape[k], mat[k]);
+    if (first < 0) first = id;
+  }
+  m.options.dt = 1e-5;
+  return first;
+}
+
+int buildSphereSlice(Model& m, uint64_t seed) {
+  (void)seed;
+  const int wall = m.addMaterial(seedWallMaterial(true));
+  addPlaneBox(m, wall, 0.225, 0.0125);
+  const int mat = m.addMaterial(seedSphereMaterial());
+  m.pair_overrides.push_back({"gumball", "wall", -1, -1, 0.019});
+  const int shape = m.addShape(makeSphere(0.01, "sphere"));
+  int first = -1;
+  for (int i = 0; i < 322; ++i) {
+    const int id = m.addParticle(shape, mat);
+    if (first < 0) first = id;
+  }
+  m.options.dt = 1e-5;
+  return first;
+}
+
+void placeOnGrid(Simulator& sim, int first, double hx, double hy, double spacing, double z0, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const int nx = std::max(1, static_cast<int>(std::floor((2 * hx - 0.5 * spacing) / spacing)));
+  const int ny = std::max(1, static_cast<int>(std::floor(2 * hy / spacing)));
+  const int n = static_cast<int>(sim.model().bodies.size()) - first;
+  double rmax = 0;
+  for (int k = 0; k < n; ++k)
+    rmax = std::max(rmax, sim.model().shapes[sim.model().bodies[first + k].shape].bounding_radius);
+  const double jitter = std::max(0.0, 0.45 * (spacing - 2 * rmax));
+  for (int k = 0; k < n; ++k) {
+    const int layer = k / (nx * ny), in = k % (nx * ny);
+    const int ix = in % nx, iy = in / nx;
+    const Vec3 x(-hx + spacing * (ix + 0.5 + 0.5 * (layer % 2)) + jitter * u(rng), -hy + spacing * (iy + 0.5),
+                 z0 + spacing * (layer + 0.5));
+    Quat q(u(rng), u(rng), u(rng), u(rng));
+    if (q.norm() < 1e-3) q = Quat::Identity();
+    sim.setPose(first + k, x, q.normalized());
+  }
+}
+
+double settle(Simulator& sim, double ke_per_particle, double t_max,
+              const std::function<void(double, double)>& progress) {
+  int n = 0;
+  for (const Body& b : sim.model().bodies) n += b.kind == BodyKind::Dynamic;
+  const double t0 = sim.state().time;
+  for (long k = 0;; ++k) {
+    sim.step();
+    if (k % 1000 == 999) {
+      const double ke = sim.kineticEnergy();
+      if (progress) progress(sim.state().time - t0, ke);
+      if (ke / n < ke_per_particle || sim.state().time - t0 > t_max) break;
+    }
+  }
+  return sim.state().time - t0;
+}
+
+}  // namespace facet

@@ -1,0 +1,520 @@
+#include "core/world.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "collision/bullet_world.h"
+#include "collision/exact_manifold.h"
+#include "collision/patch.h"
+#include "collision/sphere_contacts.h"
+#include "contact/laws.h"
+#include "integrate/integrator.h"
+
+namespace facet {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct StageTimer {
+  double& slot;
+  bool on;
+  Clock::time_point t0;
+  StageTimer(double& s, bool enabled) : slot(s), on(enabled) {
+    if (on) t0 = Clock::now();
+  }
+  ~StageTimer() {
+    if (on) slot += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+};
+
+constexpr int64_t kForever = INT64_MAX;
+
+}  // namespace
+
+Simulator::Simulator(const Model& model) : model_(model) {
+  if (!model.finalized()) throw ModelError("Simulator: the model must be finalized first");
+  const size_t n = model.bodies.size();
+  state_.x.resize(n);
+  state_.q.resize(n);
+  state_.v.assign(n, Vec3::Zero());
+  state_.L.assign(n, Vec3::Zero());
+  state_.w.assign(n, Vec3::Zero());
+  state_.f.assign(n, Vec3::Zero());
+  state_.tau.assign(n, Vec3::Zero());
+  last_contact_force_.assign(n, Vec3::Zero());
+  last_contact_torque_.assign(n, Vec3::Zero());
+  posed_.resize(n);
+  posed_stamp_.assign(n, -1);
+  size_.assign(n, 0);
+  for (int i = 0; i < model.pairs().size(); ++i)
+    for (int j = 0; j < model.pairs().size(); ++j) extra_ = std::max(extra_, model.pairs().get(i, j).dc);
+  for (size_t i = 0; i < n; ++i) {
+    const Body& b = model.bodies[i];
+    state_.x[i] = b.x0;
+    state_.q[i] = b.q0;
+    const Shape& s = model.shapes[b.shape];
+    if (s.type == ShapeType::Sphere) size_[i] = s.radius;
+    else if (s.type == ShapeType::Polyhedron) size_[i] = s.thin ? 1e300 : s.core.inradius() + s.radius;
+    else size_[i] = 1e300;
+    if (s.type == ShapeType::Plane && b.removed_at > 0) planes_.push_back(static_cast<int>(i));
+  }
+  collision_ = std::make_unique<CollisionWorld>(model, extra_);
+}
+
+Simulator::~Simulator() = default;
+
+double Simulator::bodySize(int i) const { return size_[i]; }
+
+void Simulator::setAngularVelocity(int i, const Vec3& w) {
+  const Body& b = model_.bodies[i];
+  const Mat3 R = state_.q[i].toRotationMatrix();
+  state_.L[i] = R * b.inertia.asDiagonal() * R.transpose() * w;
+  state_.w[i] = w;
+}
+
+void Simulator::setPose(int i, const Vec3& x, const Quat& q) {
+  state_.x[i] = x;
+  state_.q[i] = q.normalized();
+}
+
+void Simulator::moveWalls(double t) {
+  for (size_t i = 0; i < model_.bodies.size(); ++i) {
+    const Body& b = model_.bodies[i];
+    if (b.kind != BodyKind::Kinematic) continue;
+    const Motion& m = b.motion;
+    const bool active = t >= m.t_start && t < m.t_end;
+    const double tc = std::clamp(t, m.t_start, m.t_end) - m.t_start;
+    switch (m.type) {
+      case Motion::Linear:
+        state_.x[i] = b.x0 + m.velocity * tc;
+        state_.v[i] = active ? m.velocity : Vec3::Zero();
+        break;
+      case Motion::Rotation: {
+        const Quat r(Eigen::AngleAxisd(m.rate * tc, m.axis.normalized()));
+        state_.q[i] = (r * b.q0).normalized();
+        state_.x[i] = m.pivot + r * (b.x0 - m.pivot);
+        state_.w[i] = active ? Vec3(m.rate * m.axis.normalized()) : Vec3::Zero();
+        state_.v[i] = state_.w[i].cross(state_.x[i] - m.pivot);
+        break;
+      }
+      case Motion::Sine: {
+        const double ph = 2 * kPi * m.frequency * tc;
+        state_.x[i] = b.x0 + m.axis.normalized() * (m.amplitude * std::sin(ph));
+        state_.v[i] = active ? Vec3(m.axis.normalized() * (m.amplitude * 2 * kPi * m.frequency * std::cos(ph)))
+                             : Vec3::Zero();
+        break;
+      }
+      case Motion::None:
+        break;
+    }
+  }
+}
+
+const PosedPolyhedron& Simulator::posed(int i) {
+  if (posed_stamp_[i] != detect_stamp_ && posed_stamp_[i] != kForever) {
+    const Body& b = model_.bodies[i];
+    const Shape& s = model_.shapes[b.shape];
+    posePolyhedron(s.core, s.radius, state_.q[i], state_.x[i], posed_[i]);
+    posed_[i].thin = s.thin;
+    posed_stamp_[i] = b.kind == BodyKind::Static ? kForever : detect_stamp_;
+  }
+  return posed_[i];
+}
+
+void Simulator::detectPair(int a, int b, const Vec3* dir) {
+  const Shape& sa = model_.shapes[model_.bodies[a].shape];
+  const Shape& sb = model_.shapes[model_.bodies[b].shape];
+  const int first = static_cast<int>(points_.size());
+  ContactPoint c;
+  auto planeOf = [&](int i, Vec3& m, double& off) {
+    m = state_.q[i] * Vec3::UnitZ();
+    off = m.dot(state_.x[i]);
+  };
+  if (sa.type == ShapeType::Sphere && sb.type == ShapeType::Sphere) {
+    if (sphereSphere(state_.x[a], sa.radius, state_.x[b], sb.radius, extra_, c)) points_.push_back(c);
+  } else if (sa.type == ShapeType::Sphere && sb.type == ShapeType::Plane) {
+    Vec3 m;
+    double off;
+    planeOf(b, m, off);
+    if (spherePlane(state_.x[a], sa.radius, m, off, extra_, c)) points_.push_back(c);
+  } else if (sa.type == ShapeType::Sphere && sb.type == ShapeType::Polyhedron) {
+    if (spherePolyhedron(state_.x[a], sa.radius, posed(b), extra_, c)) points_.push_back(c);
+  } else if (sa.type == ShapeType::Polyhedron && sb.type == ShapeType::Sphere) {
+    if (spherePolyhedron(state_.x[b], sb.radius, posed(a), extra_, c)) {
+      c.normal = -c.normal;
+      points_.push_back(c);
+    }
+  } else if (sa.type == ShapeType::Polyhedron && sb.type == ShapeType::Plane) {
+    Vec3 m;
+    double off;
+    planeOf(b, m, off);
+    planeContacts(posed(a), m, off, extra_, points_);
+  } else if (sa.type == ShapeType::Polyhedron && sb.type == ShapeType::Polyhedron) {
+    const PosedPolyhedron& A = posed(a);
+    const PosedPolyhedron& B = posed(b);
+    if (sa.radius == 0 && sb.radius == 0) {
+      sharpPairContacts(A, B, points_);
+    } else {
+      const Vec3 n = dir ? *dir : Vec3(state_.x[b] - state_.x[a]);
+      roundedPairContacts(A, B, n.squaredNorm() > 0 ? n : Vec3::UnitZ(), extra_, points_);
+    }
+  }
+  const int count = static_cast<int>(points_.size()) - first;
+  if (count > 0) {
+    pairs_.push_back({a, b, first, count});
+    const double limit = std::min(size_[a], size_[b]) * model_.options.max_overlap_fraction;
+    for (int k = first; k < first + count; ++k) {
+      const double d = points_[k].depth;
+      const bool coreHit = sa.type == ShapeType::Polyhedron && sb.type == ShapeType::Polyhedron &&
+                           (sa.radius > 0 || sb.radius > 0) && d >= sa.radius + sb.radius;
+      if (d > limit || coreHit) {
+        std::ostringstream s;
+        s << "blow-up at t = " << state_.time << " s (step " << state_.step << "): overlap " << d << " m between body "
+          << a << " (" << sa.name << ") and body " << b << " (" << sb.name << ") exceeds "
+          << (coreHit ? "the sum of their rounding radii (cores intersect)" : "the limit ") << (coreHit ? 0.0 : limit)
+          << (coreHit ? "" : " m (max_overlap_fraction of the smaller body's size)")
+          << "; the time step is too large or the impact too fast for this stiffness";
+        throw BlowUpError(s.str());
+      }
+    }
+  }
+}
+
+void Simulator::detect() {
+  ++detect_stamp_;
+  pairs_.clear();
+  points_.clear();
+  {
+    StageTimer t(times_.broadphase, timing_);
+    collision_->candidatePairs(state_, candidates_);
+  }
+  std::vector<std::pair<int, int>> poly;  // rounded polyhedron pairs, done in the manifold stage
+  {
+    StageTimer t(times_.narrowphase, timing_);
+    const double time = state_.time;
+    directions_.clear();
+    for (const auto& [a, b] : candidates_) {
+      const Body& ba = model_.bodies[a];
+      const Body& bb = model_.bodies[b];
+      if (ba.removed_at <= time || bb.removed_at <= time) continue;
+      if (ba.kind == BodyKind::Dynamic && bb.kind == BodyKind::Dynamic) {
+        const double r = model_.shapes[ba.shape].bounding_radius + model_.shapes[bb.shape].bounding_radius + extra_;
+        if ((state_.x[a] - state_.x[b]).squaredNorm() >= r * r) continue;
+      }
+      const Shape& sa = model_.shapes[ba.shape];
+      const Shape& sb = model_.shapes[bb.shape];
+      if (sa.type == ShapeType::Polyhedron && sb.type == ShapeType::Polyhedron) {
+        Vec3 n;
+        double dist;
+        if (sa.radius == 0 && sb.radius == 0) {
+          n = Vec3::Zero();
+        } else if (!collision_->gjkDirection(a, b, state_, n, dist)) {
+          n = state_.x[b] - state_.x[a];
+        }
+        poly.emplace_back(a, b);
+        directions_.push_back(n);
+        continue;
+      }
+      detectPair(a, b, nullptr);
+    }
+    // Planes (half-spaces) against every particle: a bounding-sphere test.
+    for (int p : planes_) {
+      const Body& bp = model_.bodies[p];
+      if (bp.removed_at <= time) continue;
+      const Vec3 m = state_.q[p] * Vec3::UnitZ();
+      const double off = m.dot(state_.x[p]);
+      for (size_t i = 0; i < model_.bodies.size(); ++i) {
+        const Body& bi = model_.bodies[i];
+        if (bi.kind != BodyKind::Dynamic) continue;
+        if (m.dot(state_.x[i]) - off >= model_.shapes[bi.shape].bounding_radius + extra_) continue;
+        detectPair(static_cast<int>(i), p, nullptr);
+      }
+    }
+  }
+  {
+    StageTimer t(times_.manifold, timing_);
+    for (size_t k = 0; k < poly.size(); ++k) detectPair(poly[k].first, poly[k].second, &directions_[k]);
+  }
+}
+
+void Simulator::contactForces() {
+  const Options& opt = model_.options;
+  const double dt = opt.dt;
+  const int64_t step = state_.step;
+  std::fill(last_contact_force_.begin(), last_contact_force_.end(), Vec3::Zero());
+  std::fill(last_contact_torque_.begin(), last_contact_torque_.end(), Vec3::Zero());
+  auto apply = [&](int i, const Vec3& F, const Vec3& p) {
+    last_contact_force_[i] += F;
+    last_contact_torque_[i] += (p - state_.x[i]).cross(F);
+  };
+  auto pointVelocity = [&](int i, const Vec3& p) { return Vec3(state_.v[i] + state_.w[i].cross(p - state_.x[i])); };
+  for (const ContactPair& cp : pairs_) {
+    const int a = cp.a, b = cp.b;
+    const Body& ba = model_.bodies[a];
+    const Body& bb = model_.bodies[b];
+    const Shape& sa = model_.shapes[ba.shape];
+    const Shape& sb = model_.shapes[bb.shape];
+    const PairParams& p = model_.pairs().get(ba.material, bb.material);
+    const double inv = (ba.kind == BodyKind::Dynamic ? 1.0 / ba.mass : 0.0) + (bb.kind == BodyKind::Dynamic ? 1.0 / bb.mass : 0.0);
+    const double m_eff = 1.0 / inv;
+    const double ra = sa.type == ShapeType::Plane ? 0.0 : sa.radius;
+    const double rb = sb.type == ShapeType::Plane ? 0.0 : sb.radius;
+    const double r_eff = (ra > 0 && rb > 0) ? ra * rb / (ra + rb) : std::max(ra, rb);
+    const ContactPoint* pts = &points_[cp.first];
+    const int n = cp.count;
+    // Deepest point: where the per-pair friction acts.
+    int deep = 0;
+    for (int k = 1; k < n; ++k)
+      if (pts[k].depth > pts[deep].depth) deep = k;
+
+    // Patch law for polyhedral face-face contacts.
+    Patch patch;
+    double lam = 0;
+    if (opt.patch_law == PatchLaw::Area && sa.type == ShapeType::Polyhedron && n >= 3) {
+      const bool plane = sb.type == ShapeType::Plane;
+      if (plane || sb.type == ShapeType::Polyhedron) {
+        Vec3 m = Vec3::Zero();
+        double off = 0;
+        if (plane) {
+          m = state_.q[b] * Vec3::UnitZ();
+          off = m.dot(state_.x[b]);
+        }
+        if (facePatch(posed(a), plane ? nullptr : &posed(b), m, off, pts[deep].normal, opt.patch_tilt_full,
+                      opt.patch_tilt_off, patch))
+          lam = patch.weight;
+      }
+    }
+    double f_rep_points = 0, f_rep_total = 0;
+    static thread_local std::vector<double> rep;
+    rep.assign(n, 0.0);
+    if (lam < 1) {
+      for (int k = 0; k < n; ++k) {
+        const ContactPoint& c = pts[k];
+        const Vec3 vrel = pointVelocity(b, c.point) - pointVelocity(a, c.point);
+        const NormalForce nf = normalForce(p, c.depth, -vrel.dot(c.normal), m_eff, r_eff);
+        rep[k] = nf.repulsive;
+        f_rep_points += nf.repulsive;
+        const Vec3 F = c.normal * ((1 - lam) * nf.net());
+        apply(b, F, c.point);
+        apply(a, -F, c.point);
+      }
+    }
+    f_rep_total = (1 - lam) * f_rep_points;
+    if (lam > 0) {
+      const Vec3 vrel = pointVelocity(b, patch.center) - pointVelocity(a, patch.center);
+      const NormalForce nf =
+          normalForce(p, patch.mean_depth, -vrel.dot(patch.normal), m_eff, r_eff, patch.corners);
+      const Vec3 F = patch.normal * (lam * nf.net());
+      apply(b, F, patch.center);
+      apply(a, -F, patch.center);
+      f_rep_total += lam * nf.repulsive;
+    }
+    // Tangential.
+    if (opt.friction_mode == FrictionMode::PerPair || n == 1) {
+      Vec3 at = pts[deep].point;
+      Vec3 nn = pts[deep].normal;
+      if (lam > 0) {
+        at = lam * patch.center + (1 - lam) * at;
+        nn = (lam * patch.normal + (1 - lam) * nn).normalized();
+      }
+      const Vec3 vrel = pointVelocity(b, at) - pointVelocity(a, at);
+      const Vec3 vt = vrel - nn * nn.dot(vrel);
+      SpringHistory& h = state_.history[historyKey(a, b, 0)];
+      h.last_step = step;
+      const Vec3 Ft = tangentialForce(p, f_rep_total, nn, vt, dt, m_eff, pts[deep].depth, r_eff, h.tangential);
+      apply(b, Ft, at);
+      apply(a, -Ft, at);
+      // Rolling resistance, spheres only.
+      if (p.mu_roll > 0 && sa.type == ShapeType::Sphere) {
+        const Vec3 wrel = state_.w[a] - state_.w[b];
+        const Vec3 M = rollingTorque(p, f_rep_total, nn, wrel, dt, r_eff, h.rolling);
+        last_contact_torque_[a] += M;
+        last_contact_torque_[b] -= M;
+      }
+    } else {
+      const double scale = f_rep_points > 0 ? f_rep_total / f_rep_points : 0.0;
+      for (int k = 0; k < n; ++k) {
+        const ContactPoint& c = pts[k];
+        const Vec3 vrel = pointVelocity(b, c.point) - pointVelocity(a, c.point);
+        const Vec3 vt = vrel - c.normal * c.normal.dot(vrel);
+        SpringHistory& h = state_.history[historyKey(a, b, c.key)];
+        h.last_step = step;
+        const Vec3 Ft = tangentialForce(p, rep[k] * scale, c.normal, vt, dt, m_eff, c.depth, r_eff, h.tangential);
+        apply(b, Ft, c.point);
+        apply(a, -Ft, c.point);
+      }
+    }
+  }
+  // Drop the springs of pairs that separated.
+  for (auto it = state_.history.begin(); it != state_.history.end();) {
+    if (it->second.last_step != step) it = state_.history.erase(it);
+    else ++it;
+  }
+  for (size_t i = 0; i < model_.bodies.size(); ++i) {
+    state_.f[i] += last_contact_force_[i];
+    state_.tau[i] += last_contact_torque_[i];
+    const Body& b = model_.bodies[i];
+    if (b.kind == BodyKind::Kinematic) {
+      // Power the wall puts into the particles: -(force on wall).v_wall - (torque on wall).w_wall.
+      state_.wall_work += -(last_contact_force_[i].dot(state_.v[i]) + last_contact_torque_[i].dot(state_.w[i])) * dt;
+    }
+  }
+}
+
+void Simulator::bodyForces() {
+  const Vec3 g = model_.options.gravity;
+  for (size_t i = 0; i < model_.bodies.size(); ++i) {
+    const Body& b = model_.bodies[i];
+    if (b.kind == BodyKind::Dynamic) state_.f[i] += b.mass * g;
+  }
+}
+
+void Simulator::halfKick() {
+  const double h = 0.5 * model_.options.dt;
+  const bool two_d = model_.options.two_d;
+  for (size_t i = 0; i < model_.bodies.size(); ++i) {
+    const Body& b = model_.bodies[i];
+    if (b.kind != BodyKind::Dynamic) continue;
+    Vec3 f = state_.f[i];
+    Vec3 tau = state_.tau[i];
+    if (two_d) {
+      f.y() = 0;
+      tau.x() = tau.z() = 0;
+    }
+    state_.v[i] += f * (h / b.mass);
+    state_.L[i] += tau * h;
+    if (two_d) {
+      const Mat3 R = state_.q[i].toRotationMatrix();
+      const double iyy = (R * b.inertia.asDiagonal() * R.transpose())(1, 1);
+      state_.w[i] = Vec3(0, state_.L[i].y() / iyy, 0);
+    } else if (b.isotropic) {
+      state_.w[i] = state_.L[i] / b.inertia.x();
+    } else {
+      state_.w[i] = RigidDrift::angularVelocity(state_.q[i], state_.L[i], b.inertia);
+    }
+  }
+}
+
+void Simulator::drift() {
+  const double dt = model_.options.dt;
+  const bool two_d = model_.options.two_d;
+  for (size_t i = 0; i < model_.bodies.size(); ++i) {
+    const Body& b = model_.bodies[i];
+    if (b.kind != BodyKind::Dynamic) continue;
+    if (two_d) {
+      state_.v[i].y() = 0;
+      state_.L[i].x() = state_.L[i].z() = 0;
+    }
+    state_.x[i] += state_.v[i] * dt;
+    if (two_d || b.isotropic) {
+      RigidDrift::isotropicRotation(state_.q[i], state_.w[i], dt);
+    } else {
+      RigidDrift::freeRotation(state_.q[i], state_.L[i], b.inertia, dt);
+    }
+  }
+}
+
+void Simulator::step() {
+  const double dt = model_.options.dt;
+  if (state_.step == 0 && !energy_init_) {
+    // Forces at the initial state, so the first half kick uses them.
+    moveWalls(state_.time);
+    for (auto& f : state_.f) f.setZero();
+    for (auto& t : state_.tau) t.setZero();
+    detect();
+    contactForces();
+    bodyForces();
+    energy0_ = kineticEnergy() + potentialEnergy();
+    energy_scale_ = 0;
+    for (size_t i = 0; i < model_.bodies.size(); ++i)
+      if (model_.bodies[i].kind == BodyKind::Dynamic)
+        energy_scale_ += model_.bodies[i].mass * model_.options.gravity.norm() * size_[i];
+    energy_init_ = true;
+  }
+  {
+    StageTimer t(times_.integration, timing_);
+    halfKick();  // v(t + dt/2), L(t + dt/2) from the forces at t
+    drift();     // x(t + dt), q(t + dt)
+    state_.time += dt;
+    ++state_.step;
+    moveWalls(state_.time);
+    for (auto& f : state_.f) f.setZero();
+    for (auto& t2 : state_.tau) t2.setZero();
+  }
+  detect();  // contacts at t + dt (broadphase, narrowphase, exact manifolds)
+  {
+    StageTimer t(times_.forces, timing_);
+    contactForces();  // contact laws with the half-step velocities
+    bodyForces();     // gravity
+  }
+  {
+    StageTimer t(times_.integration, timing_);
+    halfKick();  // v(t + dt), L(t + dt)
+    checkGuards();
+  }
+  ++times_.steps;
+}
+
+void Simulator::run(double duration) {
+  const double t_end = state_.time + duration;
+  while (state_.time < t_end - 0.5 * model_.options.dt) step();
+}
+
+void Simulator::checkGuards() {
+  for (size_t i = 0; i < model_.bodies.size(); ++i) {
+    if (model_.bodies[i].kind != BodyKind::Dynamic) continue;
+    const bool ok = state_.x[i].allFinite() && state_.v[i].allFinite() && state_.L[i].allFinite() &&
+                    state_.q[i].coeffs().allFinite();
+    if (!ok) {
+      std::ostringstream s;
+      s << "blow-up at t = " << state_.time << " s (step " << state_.step << "): body " << i << " ("
+        << model_.shapes[model_.bodies[i].shape].name << ") has a non-finite position, velocity or spin";
+      throw BlowUpError(s.str());
+    }
+  }
+  const Options& opt = model_.options;
+  if (opt.guard_every > 0 && state_.step % opt.guard_every == 0) {
+    const double ke = kineticEnergy();
+    const double e = ke + potentialEnergy();
+    const double budget = energy0_ + state_.wall_work + state_.energy_added;
+    const double allowed = opt.energy_guard_slack *
+                           (std::abs(energy0_) + std::abs(state_.wall_work) + state_.energy_added + energy_scale_);
+    if (e - budget > allowed) {
+      // Name the fastest body.
+      int fast = -1;
+      double vmax = -1;
+      for (size_t i = 0; i < model_.bodies.size(); ++i)
+        if (model_.bodies[i].kind == BodyKind::Dynamic && state_.v[i].norm() > vmax)
+          vmax = state_.v[i].norm(), fast = static_cast<int>(i);
+      std::ostringstream s;
+      s << "blow-up at t = " << state_.time << " s (step " << state_.step << "): mechanical energy " << e
+        << " J exceeds the energy supplied (" << budget << " J) by " << e - budget
+        << " J with no source; fastest body " << fast << " at " << vmax
+        << " m/s. The time step is too large for the contact stiffness.";
+      throw BlowUpError(s.str());
+    }
+  }
+}
+
+double Simulator::kineticEnergy() const {
+  double e = 0;
+  for (size_t i = 0; i < model_.bodies.size(); ++i) {
+    const Body& b = model_.bodies[i];
+    if (b.kind != BodyKind::Dynamic) continue;
+    e += 0.5 * b.mass * state_.v[i].squaredNorm() + 0.5 * state_.L[i].dot(state_.w[i]);
+  }
+  return e;
+}
+
+double Simulator::potentialEnergy() const {
+  double e = 0;
+  for (size_t i = 0; i < model_.bodies.size(); ++i) {
+    const Body& b = model_.bodies[i];
+    if (b.kind == BodyKind::Dynamic) e -= b.mass * model_.options.gravity.dot(state_.x[i]);
+  }
+  return e;
+}
+
+}  // namespace facet

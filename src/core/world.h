@@ -1,0 +1,101 @@
+// The simulator: one step of facet reads as its stages (see Simulator::step).
+#pragma once
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "collision/contact.h"
+#include "core/model.h"
+#include "core/state.h"
+
+namespace facet {
+
+class CollisionWorld;
+
+// Thrown when the state blows up; the message says which body, when and why.
+struct BlowUpError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Wall-clock seconds spent in each stage, summed over the steps since the last reset.
+struct StageTimes {
+  double broadphase = 0;   // Bullet: poses to the world, AABB tree, candidate pairs
+  double narrowphase = 0;  // prefilter, sphere closed forms, Bullet GJK directions
+  double manifold = 0;     // exact polyhedral manifolds and patches
+  double forces = 0;       // contact laws, history
+  double integration = 0;  // kicks, drift, walls, guards
+  long steps = 0;
+  double detection() const { return broadphase + narrowphase + manifold; }
+  double total() const { return detection() + forces + integration; }
+};
+
+class Simulator {
+ public:
+  // `model` must be finalized and outlive the simulator. Bodies start at their x0, q0 at rest.
+  explicit Simulator(const Model& model);
+  ~Simulator();
+
+  const Model& model() const { return model_; }
+  State& state() { return state_; }
+  const State& state() const { return state_; }
+
+  // Sets the world angular velocity of body i (rad/s), i.e. its angular momentum.
+  void setAngularVelocity(int i, const Vec3& w);
+  void setPose(int i, const Vec3& x, const Quat& q);
+
+  void step();
+  void run(double duration);  // steps until state().time advances by `duration` (s)
+
+  // Contacts found in the last step: pairs index ranges of points.
+  const std::vector<ContactPair>& contactPairs() const { return pairs_; }
+  const std::vector<ContactPoint>& contactPoints() const { return points_; }
+  // Detection only (no forces, no motion), for tests and benchmarks.
+  void detect();
+
+  const StageTimes& times() const { return times_; }
+  void resetTimes() { times_ = StageTimes{}; }
+  void setTiming(bool on) { timing_ = on; }
+
+  double kineticEnergy() const;     // translational + rotational, dynamic bodies (J)
+  double potentialEnergy() const;   // gravity, relative to the origin (J)
+  // Total normal force on body i from the last step's contacts (N), for tests.
+  Vec3 contactForce(int i) const { return last_contact_force_[i]; }
+  Vec3 contactTorque(int i) const { return last_contact_torque_[i]; }
+  // Size used by the overlap guard (m).
+  double bodySize(int i) const;
+
+ private:
+  void moveWalls(double t);
+  void halfKick();
+  void drift();
+  void contactForces();
+  void bodyForces();
+  void checkGuards();
+  const PosedPolyhedron& posed(int i);
+  void detectPair(int a, int b, const Vec3* dir);
+
+  const Model& model_;
+  State state_;
+  std::unique_ptr<CollisionWorld> collision_;
+  std::vector<std::pair<int, int>> candidates_;
+  std::vector<Vec3> directions_;
+  std::vector<char> has_direction_;
+  std::vector<ContactPair> pairs_;
+  std::vector<ContactPoint> points_;
+  std::vector<PosedPolyhedron> posed_;
+  std::vector<int64_t> posed_stamp_;
+  std::vector<int> planes_;
+  std::vector<double> size_;
+  std::vector<Vec3> last_contact_force_, last_contact_torque_;
+  StageTimes times_;
+  bool timing_ = true;
+  double extra_ = 0;        // cohesion reach (m)
+  double energy0_ = 0;      // mechanical energy at the first step (J)
+  bool energy_init_ = false;
+  double energy_scale_ = 0; // sum of m |g| size: the slack unit of the energy guard (J)
+  double max_depth_seen_ = 0;
+  int64_t detect_stamp_ = 0;
+};
+
+}  // namespace facet
