@@ -5,17 +5,19 @@
 
 namespace facet {
 
-NormalForce normalForce(const PairParams& p, double d, double drate, double m_eff, double r_eff, double scale) {
+NormalForce normalForce(const PairParams& p, double d, double drate, double m_eff, double r_eff, double scale,
+                        double damp_scale) {
   NormalForce f;
   if (d > 0) {
     if (p.law == NormalLaw::Linear) {
       const double k = p.kn * scale;
-      const double c = 2 * p.zeta * std::sqrt(k * m_eff);
+      const double c = 2 * p.zeta * std::sqrt(k * m_eff) * damp_scale;
       f.repulsive = std::max(0.0, k * d + c * drate);
     } else {
       const double kh = 4.0 / 3.0 * p.E_eff * std::sqrt(r_eff) * scale;
       const double sd = std::sqrt(d);
-      f.repulsive = std::max(0.0, kh * d * sd + p.hertz_damping * std::sqrt(m_eff * kh) * std::sqrt(sd) * drate);
+      f.repulsive =
+          std::max(0.0, kh * d * sd + damp_scale * p.hertz_damping * std::sqrt(m_eff * kh) * std::sqrt(sd) * drate);
     }
   }
   if (p.fc > 0 && d > -p.dc) f.cohesive = p.fc * std::min(1.0, 1.0 + d / p.dc) * scale;

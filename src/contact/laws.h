@@ -26,9 +26,21 @@ struct NormalForce {
   double net() const { return repulsive - cohesive; }
 };
 
-// `scale` multiplies stiffness and damping (the patch law's corner count C).
+// `scale` multiplies stiffness and damping (the patch law's corner count C); `damp_scale`
+// multiplies the damping alone (the onset correction, see onsetDampingScale).
 NormalForce normalForce(const PairParams& p, double depth, double depth_rate, double m_eff, double r_eff,
-                        double scale = 1);
+                        double scale = 1, double damp_scale = 1);
+
+// The dashpot force jumps from 0 to c v at first touch. Kick-drift-kick applies each force
+// sample for one step around its time, so a contact that began a fraction of a step before
+// the first sample gets the wrong damping impulse, a first-order error in e (about 2 % at
+// 100 steps per contact). On the first step of a contact this returns the factor that makes
+// the damping impulse match the time actually spent in contact: 1/2 + depth / (rate dt).
+inline double onsetDampingScale(double depth, double depth_rate, double dt) {
+  if (depth_rate <= 0 || depth <= 0) return 1.0;
+  const double f = depth / (depth_rate * dt);
+  return 0.5 + (f < 1 ? f : 1.0);
+}
 
 // Tangential force on body b (N); updates `spring` (m). n from a to b; vt = tangential
 // velocity of b relative to a at the contact (m/s).

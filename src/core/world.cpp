@@ -45,6 +45,11 @@ Simulator::Simulator(const Model& model) : model_(model) {
   state_.tau.assign(n, Vec3::Zero());
   last_contact_force_.assign(n, Vec3::Zero());
   last_contact_torque_.assign(n, Vec3::Zero());
+  f_prev_.assign(n, Vec3::Zero());
+  tau_prev_.assign(n, Vec3::Zero());
+  v_pred_.assign(n, Vec3::Zero());
+  w_pred_.assign(n, Vec3::Zero());
+  iyy_.assign(n, 0);
   posed_.resize(n);
   posed_stamp_.assign(n, -1);
   size_.assign(n, 0);
@@ -55,6 +60,8 @@ Simulator::Simulator(const Model& model) : model_(model) {
     state_.x[i] = b.x0;
     state_.q[i] = b.q0;
     const Shape& s = model.shapes[b.shape];
+    const Mat3 R0 = b.q0.toRotationMatrix();
+    iyy_[i] = (R0 * b.inertia.asDiagonal() * R0.transpose())(1, 1);
     if (s.type == ShapeType::Sphere) size_[i] = s.radius;
     else if (s.type == ShapeType::Polyhedron) size_[i] = s.thin ? 1e300 : s.core.inradius() + s.radius;
     else size_[i] = 1e300;
@@ -77,6 +84,8 @@ void Simulator::setAngularVelocity(int i, const Vec3& w) {
 void Simulator::setPose(int i, const Vec3& x, const Quat& q) {
   state_.x[i] = x;
   state_.q[i] = q.normalized();
+  const Mat3 R = state_.q[i].toRotationMatrix();
+  iyy_[i] = (R * model_.bodies[i].inertia.asDiagonal() * R.transpose())(1, 1);
 }
 
 void Simulator::moveWalls(double t) {
@@ -249,7 +258,25 @@ void Simulator::contactForces() {
     last_contact_force_[i] += F;
     last_contact_torque_[i] += (p - state_.x[i]).cross(F);
   };
-  auto pointVelocity = [&](int i, const Vec3& p) { return Vec3(state_.v[i] + state_.w[i].cross(p - state_.x[i])); };
+  // The laws need velocities at t + dt; the kick-drift-kick state holds v(t + dt/2). Predict
+  // v(t + dt) = v(t + dt/2) + dt/2 a(t) with the previous step's forces: second-order
+  // accurate damping (using v(t + dt/2) alone makes the restitution error first order).
+  for (size_t i = 0; i < model_.bodies.size(); ++i) {
+    const Body& bd = model_.bodies[i];
+    if (bd.kind != BodyKind::Dynamic) {
+      v_pred_[i] = state_.v[i];
+      w_pred_[i] = state_.w[i];
+      continue;
+    }
+    Vec3 f = f_prev_[i], t = tau_prev_[i];
+    if (opt.two_d) f.y() = 0, t.x() = 0, t.z() = 0;
+    v_pred_[i] = state_.v[i] + f * (0.5 * dt / bd.mass);
+    const Vec3 L = state_.L[i] + t * (0.5 * dt);
+    if (opt.two_d) w_pred_[i] = Vec3(0, L.y() / iyy_[i], 0);
+    else if (bd.isotropic) w_pred_[i] = L / bd.inertia.x();
+    else w_pred_[i] = RigidDrift::angularVelocity(state_.q[i], L, bd.inertia);
+  }
+  auto pointVelocity = [&](int i, const Vec3& p) { return Vec3(v_pred_[i] + w_pred_[i].cross(p - state_.x[i])); };
   for (const ContactPair& cp : pairs_) {
     const int a = cp.a, b = cp.b;
     const Body& ba = model_.bodies[a];
@@ -289,11 +316,17 @@ void Simulator::contactForces() {
     double f_rep_points = 0, f_rep_total = 0;
     static thread_local std::vector<double> rep;
     rep.assign(n, 0.0);
+    // The pair's spring history; a new entry marks the first step of the contact.
+    auto [hist_it, onset] = state_.history.try_emplace(historyKey(a, b, 0));
+    SpringHistory& pair_hist = hist_it->second;  // references survive rehashing, iterators do not
+    pair_hist.last_step = step;
     if (lam < 1) {
       for (int k = 0; k < n; ++k) {
         const ContactPoint& c = pts[k];
         const Vec3 vrel = pointVelocity(b, c.point) - pointVelocity(a, c.point);
-        const NormalForce nf = normalForce(p, c.depth, -vrel.dot(c.normal), m_eff, r_eff);
+        const double rate = -vrel.dot(c.normal);
+        const NormalForce nf =
+            normalForce(p, c.depth, rate, m_eff, r_eff, 1.0, onset ? onsetDampingScale(c.depth, rate, dt) : 1.0);
         rep[k] = nf.repulsive;
         f_rep_points += nf.repulsive;
         const Vec3 F = c.normal * ((1 - lam) * nf.net());
@@ -321,14 +354,13 @@ void Simulator::contactForces() {
       }
       const Vec3 vrel = pointVelocity(b, at) - pointVelocity(a, at);
       const Vec3 vt = vrel - nn * nn.dot(vrel);
-      SpringHistory& h = state_.history[historyKey(a, b, 0)];
-      h.last_step = step;
+      SpringHistory& h = pair_hist;
       const Vec3 Ft = tangentialForce(p, f_rep_total, nn, vt, dt, m_eff, pts[deep].depth, r_eff, h.tangential);
       apply(b, Ft, at);
       apply(a, -Ft, at);
       // Rolling resistance, spheres only.
       if (p.mu_roll > 0 && sa.type == ShapeType::Sphere) {
-        const Vec3 wrel = state_.w[a] - state_.w[b];
+        const Vec3 wrel = w_pred_[a] - w_pred_[b];
         const Vec3 M = rollingTorque(p, f_rep_total, nn, wrel, dt, r_eff, h.rolling);
         last_contact_torque_[a] += M;
         last_contact_torque_[b] -= M;
@@ -386,9 +418,7 @@ void Simulator::halfKick() {
     state_.v[i] += f * (h / b.mass);
     state_.L[i] += tau * h;
     if (two_d) {
-      const Mat3 R = state_.q[i].toRotationMatrix();
-      const double iyy = (R * b.inertia.asDiagonal() * R.transpose())(1, 1);
-      state_.w[i] = Vec3(0, state_.L[i].y() / iyy, 0);
+      state_.w[i] = Vec3(0, state_.L[i].y() / iyy_[i], 0);
     } else if (b.isotropic) {
       state_.w[i] = state_.L[i] / b.inertia.x();
     } else {
@@ -452,6 +482,8 @@ void Simulator::step() {
   {
     StageTimer t(times_.integration, timing_);
     halfKick();  // v(t + dt), L(t + dt)
+    f_prev_ = state_.f;
+    tau_prev_ = state_.tau;
     checkGuards();
   }
   ++times_.steps;

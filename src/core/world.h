@@ -88,6 +88,9 @@ class Simulator {
   std::vector<int> planes_;
   std::vector<double> size_;
   std::vector<Vec3> last_contact_force_, last_contact_torque_;
+  std::vector<Vec3> f_prev_, tau_prev_;  // forces of the previous step, for the velocity predictor
+  std::vector<Vec3> v_pred_, w_pred_;    // velocities at t + dt used by the contact laws
+  std::vector<double> iyy_;              // 2D: moment of inertia about the y axis (kg m^2)
   StageTimes times_;
   bool timing_ = true;
   double extra_ = 0;        // cohesion reach (m)

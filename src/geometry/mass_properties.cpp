@@ -125,7 +125,7 @@ Moments roundedPolyhedronMoments(const ConvexPolyhedron& core, double r) {
     Mat3 w2 = Mat3::Zero();
     const Vec3 n0 = core.faces()[fs[0]].normal;
     for (size_t k = 1; k + 1 < fs.size(); ++k)
-      sphericalTriangle(n0, core.faces()[fs[k]].normal, core.faces()[fs[k + 1]].normal, 4, w0, w1, w2);
+      sphericalTriangle(n0, core.faces()[fs[k]].normal, core.faces()[fs[k + 1]].normal, 6, w0, w1, w2);
     const Vec3 p = core.verts()[v];
     const double vol = w0 * r * r * r / 3;
     const Vec3 c1 = w1 * r * r * r * r / 4;

@@ -6,7 +6,7 @@
 // dihedral angle) and one spherical sector at every vertex (bounded by the normal cone of
 // the vertex). Core, prisms and wedges are integrated in closed form; the sector moments
 // (integrals of 1, u and u u^T over a spherical polygon) use 7-point Gauss quadrature on a
-// 4-times subdivided gnomonic map of each spherical triangle, accurate to about 1e-12
+// 6-times subdivided gnomonic map of each spherical triangle, accurate to about 1e-12
 // relative. The volume therefore equals Steiner's V + S r + M r^2 + 4/3 pi r^3.
 #pragma once
 #include "geometry/polyhedron.h"
