@@ -18,7 +18,7 @@ struct FreeBrick {
     m.name = "steel";
     m.density = 7800;
     model.addMaterial(m);
-    const int s = model.addShape(makeBox(Vec3(0.01, 0.015, 0.025), "brick"));
+    const int s = model.addShape(makeBox(Vec3(0.025, 0.015, 0.01), "brick"));
     model.shapes[s] = makePolyhedron(model.shapes[s].core, 0.0, "brick");
     body = model.addParticle(s, 0);
     model.options.gravity = Vec3::Zero();

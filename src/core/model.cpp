@@ -32,10 +32,14 @@ Shape makePolyhedron(const ConvexPolyhedron& core, double rounding, const std::s
   s.name = name;
   s.type = ShapeType::Polyhedron;
   s.radius = rounding;
-  const Mat3 R = mp.principalAxes;
+  // Keep the input axes when they are already principal (eigenvectors of a degenerate
+  // tensor, such as a cube's, are otherwise arbitrary).
+  const Mat3& J = mp.inertiaPerDensity;
+  const bool diagonal = (J - Mat3(J.diagonal().asDiagonal())).norm() <= 1e-12 * J.norm();
+  const Mat3 R = diagonal ? Mat3::Identity() : mp.principalAxes;
   s.core = core.transformed(R.transpose(), -R.transpose() * mp.com);
   s.volume = mp.volume;
-  s.inertia_per_density = mp.principalPerDensity;
+  s.inertia_per_density = diagonal ? Vec3(J.diagonal()) : mp.principalPerDensity;
   s.bounding_radius = s.core.boundingRadius() + rounding;
   if (to_body_R) *to_body_R = R;
   if (to_body_c) *to_body_c = mp.com;

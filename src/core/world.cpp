@@ -181,10 +181,12 @@ void Simulator::detectPair(int a, int b, const Vec3* dir) {
       if (d > limit || coreHit) {
         std::ostringstream s;
         s << "blow-up at t = " << state_.time << " s (step " << state_.step << "): overlap " << d << " m between body "
-          << a << " (" << sa.name << ") and body " << b << " (" << sb.name << ") exceeds "
-          << (coreHit ? "the sum of their rounding radii (cores intersect)" : "the limit ") << (coreHit ? 0.0 : limit)
-          << (coreHit ? "" : " m (max_overlap_fraction of the smaller body's size)")
-          << "; the time step is too large or the impact too fast for this stiffness";
+          << a << " (" << sa.name << ") and body " << b << " (" << sb.name << ") exceeds ";
+        if (coreHit)
+          s << "the sum of their rounding radii " << sa.radius + sb.radius << " m (their cores intersect)";
+        else
+          s << "the limit " << limit << " m (max_overlap_fraction of the smaller body's size)";
+        s << "; the time step is too large or the impact too fast for this stiffness";
         throw BlowUpError(s.str());
       }
     }
