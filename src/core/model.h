@@ -72,8 +72,9 @@ enum class PatchLaw {
   Area,      // face-face patches: force from the integrated overlap, continuous (patch.h)
 };
 enum class FrictionMode {
-  PerPair,   // the seed model: one tangential spring per pair at the deepest point
-  PerPoint,  // one spring per contact point
+  PerPair,         // one tangential spring per pair, at the pair's centre of normal force
+  PerPairDeepest,  // the seed model: one spring per pair at the deepest point (see world.cpp)
+  PerPoint,        // one spring per contact point, capped by that point's normal force
 };
 
 struct Options {

@@ -106,10 +106,12 @@ void placeOnGrid(Simulator& sim, int first, double hx, double hy, double spacing
   std::uniform_real_distribution<double> u(-1, 1);
   const int nx = std::max(1, static_cast<int>(std::floor((2 * hx - 0.5 * spacing) / spacing)));
   const int ny = std::max(1, static_cast<int>(std::floor(2 * hy / spacing)));
-  const int n = static_cast<int>(sim.model().bodies.size()) - first;
+  std::vector<int> ids;  // the dynamic bodies from `first` on
+  for (int i = first; i < static_cast<int>(sim.model().bodies.size()); ++i)
+    if (sim.model().bodies[i].kind == BodyKind::Dynamic) ids.push_back(i);
+  const int n = static_cast<int>(ids.size());
   double rmax = 0;
-  for (int k = 0; k < n; ++k)
-    rmax = std::max(rmax, sim.model().shapes[sim.model().bodies[first + k].shape].bounding_radius);
+  for (int id : ids) rmax = std::max(rmax, sim.model().shapes[sim.model().bodies[id].shape].bounding_radius);
   const double jitter = std::max(0.0, 0.45 * (spacing - 2 * rmax));
   for (int k = 0; k < n; ++k) {
     const int layer = k / (nx * ny), in = k % (nx * ny);
@@ -118,7 +120,7 @@ void placeOnGrid(Simulator& sim, int first, double hx, double hy, double spacing
                  z0 + spacing * (layer + 0.5));
     Quat q(u(rng), u(rng), u(rng), u(rng));
     if (q.norm() < 1e-3) q = Quat::Identity();
-    sim.setPose(first + k, x, q.normalized());
+    sim.setPose(ids[k], x, q.normalized());
   }
 }
 

@@ -54,7 +54,14 @@ Simulator::Simulator(const Model& model) : model_(model) {
   posed_stamp_.assign(n, -1);
   size_.assign(n, 0);
   for (int i = 0; i < model.pairs().size(); ++i)
-    for (int j = 0; j < model.pairs().size(); ++j) extra_ = std::max(extra_, model.pairs().get(i, j).dc);
+    for (int j = 0; j < model.pairs().size(); ++j) {
+      const PairParams& p = model.pairs().get(i, j);
+      extra_ = std::max(extra_, p.dc);
+      if (p.fc > 0) {
+        const double k = p.law == NormalLaw::Linear ? p.kn : 1e300;
+        cohesion_energy_per_point_ = std::max(cohesion_energy_per_point_, p.fc * p.dc / 2 + p.fc * p.fc / (2 * k));
+      }
+    }
   for (size_t i = 0; i < n; ++i) {
     const Body& b = model.bodies[i];
     state_.x[i] = b.x0;
@@ -347,9 +354,20 @@ void Simulator::contactForces() {
       f_rep_total += lam * nf.repulsive;
     }
     // Tangential.
-    if (opt.friction_mode == FrictionMode::PerPair || n == 1) {
+    if (opt.friction_mode != FrictionMode::PerPoint || n == 1) {
+      // The seed applies the pair's friction at the deepest point. On a flat face the
+      // deepest corner changes from step to step as the body rocks, and the spring, fed by
+      // the velocity of a different corner each time, ratchets: a cube on a 10 degree
+      // incline (mu = 0.28) creeps at 0.08 m/s^2. PerPair uses the centre of the normal
+      // forces instead, which moves continuously.
       Vec3 at = pts[deep].point;
       Vec3 nn = pts[deep].normal;
+      if (opt.friction_mode == FrictionMode::PerPair && n > 1 && f_rep_points > 0) {
+        Vec3 c = Vec3::Zero(), nsum = Vec3::Zero();
+        for (int k = 0; k < n; ++k) c += rep[k] * pts[k].point, nsum += rep[k] * pts[k].normal;
+        at = c / f_rep_points;
+        nn = nsum.normalized();
+      }
       if (lam > 0) {
         at = lam * patch.center + (1 - lam) * at;
         nn = (lam * patch.normal + (1 - lam) * nn).normalized();
@@ -513,8 +531,10 @@ void Simulator::checkGuards() {
     const double ke = kineticEnergy();
     const double e = ke + potentialEnergy();
     const double budget = energy0_ + state_.wall_work + state_.energy_added;
-    const double allowed = opt.energy_guard_slack *
-                           (std::abs(energy0_) + std::abs(state_.wall_work) + state_.energy_added + energy_scale_);
+    // Cohesion is a source: each contact point can release fc dc / 2 + fc^2 / (2 kn).
+    const double cohesive = cohesion_energy_per_point_ * static_cast<double>(points_.size());
+    const double allowed = cohesive + opt.energy_guard_slack * (std::abs(energy0_) + std::abs(state_.wall_work) +
+                                                                 state_.energy_added + energy_scale_);
     if (e - budget > allowed) {
       // Name the fastest body.
       int fast = -1;

@@ -97,7 +97,7 @@ class Simulator {
   double energy0_ = 0;      // mechanical energy at the first step (J)
   bool energy_init_ = false;
   double energy_scale_ = 0; // sum of m |g| size: the slack unit of the energy guard (J)
-  double max_depth_seen_ = 0;
+  double cohesion_energy_per_point_ = 0;  // energy a cohesive contact point can release (J)
   int64_t detect_stamp_ = 0;
 };
 
