@@ -20,8 +20,10 @@ Impact impact(const Material& mat, bool wall, double v0, double dt) {
   const int s = m.addShape(makeSphere(0.01));
   const int a = m.addParticle(s, 0);
   int b = -1;
-  if (wall) b = m.addWall(m.addShape(makePlane()), 0, Vec3::Zero());
-  else b = m.addParticle(s, 0);
+  if (wall)
+    b = m.addWall(m.addShape(makePlane()), 0, Vec3::Zero());
+  else
+    b = m.addParticle(s, 0);
   m.options.gravity = Vec3::Zero();
   m.options.dt = dt;
   m.finalize(v0);
@@ -37,7 +39,8 @@ Impact impact(const Material& mat, bool wall, double v0, double dt) {
   bool started = false;
   for (int k = 0; k < 2000000; ++k) {
     sim.step();
-    const double gap = wall ? sim.state().x[a].z() - 0.01 : sim.state().x[a].z() - sim.state().x[b].z() - 0.02;
+    const double gap =
+        wall ? sim.state().x[a].z() - 0.01 : sim.state().x[a].z() - sim.state().x[b].z() - 0.02;
     r.peak = std::max(r.peak, -gap);
     const bool force = sim.contactForce(a).norm() > 0;
     if (force) started = true, r.duration += dt;
@@ -78,11 +81,14 @@ TEST_CASE("clamped linear law: e(zeta) closed form matches a fine ODE integratio
     INFO("zeta " << zeta);
     CHECK(std::abs(-v - linearRestitution(zeta)) < 1e-5);
   }
-  for (double e : {0.1, 0.135, 0.3, 0.54, 0.9, 0.99}) CHECK(std::abs(linearRestitution(linearDampingRatio(e)) - e) < 1e-12);
+  for (double e : {0.1, 0.135, 0.3, 0.54, 0.9, 0.99})
+    CHECK(std::abs(linearRestitution(linearDampingRatio(e)) - e) < 1e-12);
 }
 
-TEST_CASE("binary impact returns the requested e within 0.5 %, with the closed-form duration and peak overlap",
-          "[contact]") {
+TEST_CASE(
+    "binary impact returns the requested e within 0.5 %, with the closed-form duration and peak "
+    "overlap",
+    "[contact]") {
   // Tolerances: e 0.5 %, peak overlap 0.5 %, force duration 1 % + 2 dt, at 100 and 400 steps
   // per contact; at 25 steps per contact e stays within 2 %.
   for (bool wall : {false, true}) {
@@ -97,9 +103,9 @@ TEST_CASE("binary impact returns the requested e within 0.5 %, with the closed-f
       for (double spc : {25.0, 100.0, 400.0}) {
         const double dt = tc / spc;
         const Impact r = impact(mat, wall, v0, dt);
-        INFO((wall ? "sphere-wall" : "sphere-sphere") << " e " << e << " steps/contact " << spc << ": e " << r.e
-                                                      << " duration " << r.duration << " (" << tc << ") peak " << r.peak
-                                                      << " (" << peak << ")");
+        INFO((wall ? "sphere-wall" : "sphere-sphere")
+             << " e " << e << " steps/contact " << spc << ": e " << r.e << " duration "
+             << r.duration << " (" << tc << ") peak " << r.peak << " (" << peak << ")");
         if (spc < 50) {
           CHECK(std::abs(r.e - e) < 0.02 * e);
           continue;
@@ -112,7 +118,8 @@ TEST_CASE("binary impact returns the requested e within 0.5 %, with the closed-f
   }
 }
 
-TEST_CASE("Hertz impact: e from restitution, duration and peak overlap of Hertz theory", "[contact]") {
+TEST_CASE("Hertz impact: e from restitution, duration and peak overlap of Hertz theory",
+          "[contact]") {
   Material mat;
   mat.name = "h";
   mat.density = 1300;
@@ -122,13 +129,15 @@ TEST_CASE("Hertz impact: e from restitution, duration and peak overlap of Hertz 
   const double R = 0.01, mass = 1300 * 4.0 / 3.0 * kPi * R * R * R, v0 = 0.5;
   const double Eeff = 1 / (2 * (1 - 0.35 * 0.35) / 2e8);
   const double Rs = R / 2, ms = mass / 2, vr = 2 * v0;
-  // Undamped closed forms (Hertz): peak (15 m* v^2 / (16 E* sqrt R*))^(2/5), duration 2.868 (m*^2/(R* E*^2 v))^(1/5).
+  // Undamped closed forms (Hertz): peak (15 m* v^2 / (16 E* sqrt R*))^(2/5), duration 2.868
+  // (m*^2/(R* E*^2 v))^(1/5).
   mat.restitution = 1.0;
   {
     const double tc = 2.868 * std::pow(ms * ms / (Rs * Eeff * Eeff * vr), 0.2);
     const Impact r = impact(mat, false, v0, tc / 400);
     const double peak = std::pow(15 * ms * vr * vr / (16 * Eeff * std::sqrt(Rs)), 0.4);
-    INFO("e " << r.e << " duration " << r.duration << " vs " << tc << ", peak " << r.peak << " vs " << peak);
+    INFO("e " << r.e << " duration " << r.duration << " vs " << tc << ", peak " << r.peak << " vs "
+              << peak);
     CHECK(std::abs(r.e - 1) < 1e-3);
     CHECK(std::abs(r.peak - peak) < 0.005 * peak);
     CHECK(std::abs(r.duration - tc) < 0.01 * tc);

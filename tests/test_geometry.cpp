@@ -11,7 +11,9 @@ using Catch::Matchers::WithinRel;
 
 namespace {
 
-MassProperties sharpProps(const ConvexPolyhedron& p) { return massFromMoments(polyhedronMoments(p)); }
+MassProperties sharpProps(const ConvexPolyhedron& p) {
+  return massFromMoments(polyhedronMoments(p));
+}
 double edgeLength(const ConvexPolyhedron& p) {
   const auto& e = p.edges()[0];
   return (p.verts()[e.b] - p.verts()[e.a]).norm();
@@ -41,13 +43,15 @@ TEST_CASE("regular solids: volume and inertia match closed forms to 1e-12", "[ge
   }
 }
 
-TEST_CASE("a box placed off the origin and rotated: com, moments and axes come back", "[geometry]") {
+TEST_CASE("a box placed off the origin and rotated: com, moments and axes come back",
+          "[geometry]") {
   const Vec3 h(0.01, 0.02, 0.035);
   std::vector<Vec3> pts;
   const Mat3 R = Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
   const Vec3 t(0.3, -0.2, 1.1);
   for (int i = 0; i < 8; ++i)
-    pts.push_back(R * Vec3(i & 1 ? h.x() : -h.x(), i & 2 ? h.y() : -h.y(), i & 4 ? h.z() : -h.z()) + t);
+    pts.push_back(R * Vec3(i & 1 ? h.x() : -h.x(), i & 2 ? h.y() : -h.y(), i & 4 ? h.z() : -h.z()) +
+                  t);
   const MassProperties mp = sharpProps(ConvexPolyhedron::fromPoints(pts));
   const double V = 8 * h.prod();
   const Vec3 a = 2 * h;
@@ -76,21 +80,26 @@ TEST_CASE("mirrored vertices keep outward normals and a positive volume", "[geom
 TEST_CASE("rounded cube: exact decomposition matches a slice integration to 1e-10", "[geometry]") {
   const double a = 0.0148, r = 0.001;
   std::vector<Vec3> pts;
-  for (int i = 0; i < 8; ++i) pts.push_back({i & 1 ? a / 2 : -a / 2, i & 2 ? a / 2 : -a / 2, i & 4 ? a / 2 : -a / 2});
+  for (int i = 0; i < 8; ++i)
+    pts.push_back({i & 1 ? a / 2 : -a / 2, i & 2 ? a / 2 : -a / 2, i & 4 ? a / 2 : -a / 2});
   const ConvexPolyhedron core = ConvexPolyhedron::fromPoints(pts);
   const Moments m = roundedPolyhedronMoments(core, r);
   auto section = [a](double rho, double& area, double& x2) {
     area = a * a + 4 * a * rho + kPi * rho * rho;
-    x2 = a * a * a * a / 12 + 2 * a * (std::pow(a / 2 + rho, 3) - std::pow(a / 2, 3)) / 3 + 2 * rho * a * a * a / 12 +
-         4 * (a * a / 4 * kPi * rho * rho / 4 + a * rho * rho * rho / 3 + kPi * rho * rho * rho * rho / 16);
+    x2 = a * a * a * a / 12 + 2 * a * (std::pow(a / 2 + rho, 3) - std::pow(a / 2, 3)) / 3 +
+         2 * rho * a * a * a / 12 +
+         4 * (a * a / 4 * kPi * rho * rho / 4 + a * rho * rho * rho / 3 +
+              kPi * rho * rho * rho * rho / 16);
   };
   // 20-point Gauss-Legendre on [0, 1].
-  static const double gx[10] = {0.0765265211334973, 0.2277858511416451, 0.3737060887154195, 0.5108670019508271,
-                                0.6360536807265150, 0.7463319064601508, 0.8391169718222188, 0.9122344282513259,
-                                0.9639719272779138, 0.9931285991850949};
-  static const double gw[10] = {0.1527533871307258, 0.1491729864726037, 0.1420961093183820, 0.1316886384491766,
-                                0.1181945319615184, 0.1019301198172404, 0.0832767415767048, 0.0626720483341091,
-                                0.0406014298003869, 0.0176140071391521};
+  static const double gx[10] = {0.0765265211334973, 0.2277858511416451, 0.3737060887154195,
+                                0.5108670019508271, 0.6360536807265150, 0.7463319064601508,
+                                0.8391169718222188, 0.9122344282513259, 0.9639719272779138,
+                                0.9931285991850949};
+  static const double gw[10] = {0.1527533871307258, 0.1491729864726037, 0.1420961093183820,
+                                0.1316886384491766, 0.1181945319615184, 0.1019301198172404,
+                                0.0832767415767048, 0.0626720483341091, 0.0406014298003869,
+                                0.0176140071391521};
   double V = 0, X2 = 0, Z2 = 0;
   auto add = [&](double z, double rho, double w) {
     double A, x2;

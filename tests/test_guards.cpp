@@ -29,13 +29,16 @@ TEST_CASE("a time step above the stability limit is refused with the numbers", "
   // also spins each sphere: 1/m + R^2 / I = 3.5 / m per sphere).
   const double mass = m.bodies[0].mass;
   const double zeta = m.pairs().get(0, 0).zeta;
-  const double expect = 2 / std::sqrt(2 * 5e4 / mass + 7 * 5e4 / mass) * (std::sqrt(1 + zeta * zeta) - zeta);
+  const double expect =
+      2 / std::sqrt(2 * 5e4 / mass + 7 * 5e4 / mass) * (std::sqrt(1 + zeta * zeta) - zeta);
   CHECK(std::abs(dtc - expect) < 1e-9 * expect);
   Model bad = spheres(1.01 * dtc);
-  REQUIRE_THROWS_WITH(bad.finalize(), Contains("exceeds the stability limit") && Contains("kn = 50000 N/m"));
+  REQUIRE_THROWS_WITH(bad.finalize(),
+                      Contains("exceeds the stability limit") && Contains("kn = 50000 N/m"));
 }
 
-TEST_CASE("a polyhedron's critical step uses its contacts far from the centre of mass", "[guards]") {
+TEST_CASE("a polyhedron's critical step uses its contacts far from the centre of mass",
+          "[guards]") {
   Model m;
   m.addMaterial(seedDiceMaterial(DieKind::D4));
   m.addParticle(addSeedDieShape(m, DieKind::D4), 0);
@@ -47,7 +50,8 @@ TEST_CASE("a polyhedron's critical step uses its contacts far from the centre of
   CHECK(meff < 0.3 * b.mass);  // a tetrahedron's corner is much lighter than its mass
   const double zeta = m.pairs().get(0, 0).zeta;
   // The stiffest pair is d4 on d4: up to 3 + 3 - 1 corners, each body loaded at its corner.
-  const double expect = 2 / std::sqrt(5 * 5e4 * 2 / meff + 5e4 * 2 / meff) * (std::sqrt(1 + zeta * zeta) - zeta);
+  const double expect =
+      2 / std::sqrt(5 * 5e4 * 2 / meff + 5e4 * 2 / meff) * (std::sqrt(1 + zeta * zeta) - zeta);
   CHECK(std::abs(m.stability().dt_critical - expect) < 1e-9 * expect);
 }
 

@@ -36,7 +36,8 @@ Vec3 eulerRK4(Vec3 Lb, const Vec3& I, double h) {
 
 }  // namespace
 
-TEST_CASE("torque-free asymmetric top conserves L exactly and energy without drift", "[integrator]") {
+TEST_CASE("torque-free asymmetric top conserves L exactly and energy without drift",
+          "[integrator]") {
   // Drift per 1e5 steps, measured at each step size: |dL|/|L| stays at round-off (< 1e-12);
   // energy error is bounded and shrinks as dt^2 (the splitting is symplectic), no drift.
   double prev_err = 0;
@@ -62,13 +63,15 @@ TEST_CASE("torque-free asymmetric top conserves L exactly and energy without dri
     const Vec3 Lw = R * b.model.bodies[b.body].inertia.asDiagonal() * R.transpose() * w;
     CHECK((Lw - L0).norm() / L0.norm() < 1e-10);
     CHECK(maxErr < 2e-3);
-    CHECK(errLate <= maxErr);  // bounded: the error late in the run is no larger than the worst seen
+    CHECK(errLate <=
+          maxErr);  // bounded: the error late in the run is no larger than the worst seen
     if (prev_err > 0) CHECK(maxErr < 0.35 * prev_err);  // second order: halving dt cuts it by ~4
     prev_err = maxErr;
   }
 }
 
-TEST_CASE("a body spun near its intermediate axis flips when Euler's equations say", "[integrator]") {
+TEST_CASE("a body spun near its intermediate axis flips when Euler's equations say",
+          "[integrator]") {
   FreeBrick b(5e-5);
   const Vec3 I = b.model.bodies[b.body].inertia;  // ascending: axis 1 is intermediate
   REQUIRE(I[0] < I[1]);

@@ -1,7 +1,7 @@
 // Exact manifolds of rounded dice (through Bullet's broadphase and GJK direction) against a
 // brute-force reference over every feature, and the sharp-polyhedron patch.
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <map>
 #include <random>
@@ -30,7 +30,8 @@ Vec3 closestOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& 
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
   const double den = 1 / (va + vb + vc);
   return a + ab * (vb * den) + ac * (vc * den);
 }
@@ -40,7 +41,8 @@ double refDistance(const PosedPolyhedron& P, const Vec3& p, Vec3& q, int& vertex
   double best = 1e300;
   for (const PolyFace& f : P.core->faces())
     for (size_t k = 1; k + 1 < f.verts.size(); ++k) {
-      const Vec3 c = closestOnTriangle(p, P.verts[f.verts[0]], P.verts[f.verts[k]], P.verts[f.verts[k + 1]]);
+      const Vec3 c =
+          closestOnTriangle(p, P.verts[f.verts[0]], P.verts[f.verts[k]], P.verts[f.verts[k + 1]]);
       const double d = (p - c).norm();
       if (d < best) best = d, q = c;
     }
@@ -85,10 +87,12 @@ std::map<uint32_t, ContactPoint> reference(const PosedPolyhedron& A, const Posed
       Eigen::Matrix2d M;
       M << d1.dot(d1), -d1.dot(d2), -d1.dot(d2), d2.dot(d2);
       if (std::abs(M.determinant()) <= 1e-12 * d1.squaredNorm() * d2.squaredNorm()) continue;
-      const Eigen::Vector2d st = M.inverse() * Eigen::Vector2d(-(p1 - p2).dot(d1), (p1 - p2).dot(d2));
+      const Eigen::Vector2d st =
+          M.inverse() * Eigen::Vector2d(-(p1 - p2).dot(d1), (p1 - p2).dot(d2));
       if (!(st[0] > 0 && st[0] < 1 && st[1] > 0 && st[1] < 1)) continue;
       const Vec3 c1 = p1 + st[0] * d1, c2 = p2 + st[1] * d2;
-      if ((c2 - c1).norm() < R) add(c1, c2, featureKey(FeatureKind::EdgeEdge, static_cast<int>(i), static_cast<int>(j)));
+      if ((c2 - c1).norm() < R)
+        add(c1, c2, featureKey(FeatureKind::EdgeEdge, static_cast<int>(i), static_cast<int>(j)));
     }
   return out;
 }
@@ -141,9 +145,12 @@ TEST_CASE("rounded dice pairs: exact manifold equals the brute-force reference",
           const Quat align = Quat::FromTwoVectors(qb * cb.faces()[fb].normal, -na);
           const Quat yaw(Eigen::AngleAxisd(U(rng) * 2 * kPi, na));
           qb = (yaw * align * qb).normalized();
-          if (trial >= 20) qb = (Quat(Eigen::AngleAxisd(1e-3, na.unitOrthogonal())) * qb).normalized();
+          if (trial >= 20)
+            qb = (Quat(Eigen::AngleAxisd(1e-3, na.unitOrthogonal())) * qb).normalized();
           dir = na;
-          lateral = (na.unitOrthogonal() * (U(rng) - 0.5) + na.cross(na.unitOrthogonal()) * (U(rng) - 0.5)) * 0.006;
+          lateral = (na.unitOrthogonal() * (U(rng) - 0.5) +
+                     na.cross(na.unitOrthogonal()) * (U(rng) - 0.5)) *
+                    0.006;
         }
         const double target = std::exp(std::log(1e-6) + U(rng) * (std::log(5e-4) - std::log(1e-6)));
         // Bisection on the separation for the target deepest overlap (reference depths).
@@ -157,7 +164,8 @@ TEST_CASE("rounded dice pairs: exact manifold equals the brute-force reference",
           // Cores that intersect (exact separating-axis test) count as too deep.
           std::vector<ContactPoint> sat;
           const PosedPolyhedron As = A, Bs = B;
-          const double d = sharpPairContacts(As, Bs, sat) > 0 ? 1.0 : (ref.empty() ? -1.0 : maxDepth(ref));
+          const double d =
+              sharpPairContacts(As, Bs, sat) > 0 ? 1.0 : (ref.empty() ? -1.0 : maxDepth(ref));
           (d > target ? lo : hi) = s;
         }
         posePolyhedron(cb, w.model.shapes[1].radius, qb, dir * hi + lateral, B);
@@ -168,8 +176,8 @@ TEST_CASE("rounded dice pairs: exact manifold equals the brute-force reference",
         sim.detect();
         std::map<uint32_t, ContactPoint> got;
         for (const ContactPoint& c : sim.contactPoints()) got[c.key] = c;
-        INFO("pair " << seedDice()[ia].name << "-" << seedDice()[ib].name << " trial " << trial << " target "
-                     << target);
+        INFO("pair " << seedDice()[ia].name << "-" << seedDice()[ib].name << " trial " << trial
+                     << " target " << target);
         REQUIRE(got.size() == ref.size());
         for (const auto& [k, r] : ref) {
           REQUIRE(got.count(k) == 1);
@@ -194,7 +202,8 @@ TEST_CASE("rounded dice pairs: exact manifold equals the brute-force reference",
         points += static_cast<int>(got.size());
       }
     }
-  INFO(configs << " configurations, " << points << " contact points, worst depth error " << worst << " m");
+  INFO(configs << " configurations, " << points << " contact points, worst depth error " << worst
+               << " m");
   CHECK(configs >= 300);
   CHECK(worst < 1e-12);
 }

@@ -20,11 +20,13 @@ struct Cubes {
 };
 
 // Total elastic normal force (per kn) of the per-point law and of the patch law.
-void forces(const PosedPolyhedron& A, const PosedPolyhedron* B, const Vec3& m, double c, double& points,
-            double& patch, double& blended) {
+void forces(const PosedPolyhedron& A, const PosedPolyhedron* B, const Vec3& m, double c,
+            double& points, double& patch, double& blended) {
   std::vector<ContactPoint> pts;
-  if (B) roundedPairContacts(A, *B, Vec3::UnitZ() * -1, 0.0, pts);
-  else planeContacts(A, m, c, 0.0, pts);
+  if (B)
+    roundedPairContacts(A, *B, Vec3::UnitZ() * -1, 0.0, pts);
+  else
+    planeContacts(A, m, c, 0.0, pts);
   points = 0;
   int deep = 0;
   for (size_t k = 0; k < pts.size(); ++k) {
@@ -43,7 +45,8 @@ void forces(const PosedPolyhedron& A, const PosedPolyhedron* B, const Vec3& m, d
 
 }  // namespace
 
-TEST_CASE("patch law: yaw between two faces does not change the stiffness; the seed's does", "[patch]") {
+TEST_CASE("patch law: yaw between two faces does not change the stiffness; the seed's does",
+          "[patch]") {
   Cubes c;
   const double delta = 1e-4, h = c.s.core.inradius() + c.s.radius;
   PosedPolyhedron A, B;
@@ -83,17 +86,22 @@ TEST_CASE("patch law: a sliding face that gains corners keeps a continuous force
     double pts = 0;
     for (const auto& p : v) pts += p.depth;
     Patch pa;
-    const double patch = facePatch(A, &B, Vec3::Zero(), 0, Vec3::UnitZ(), 0.02, 0.05, pa) ? pa.corners * pa.mean_depth : 0;
+    const double patch = facePatch(A, &B, Vec3::Zero(), 0, Vec3::UnitZ(), 0.02, 0.05, pa)
+                             ? pa.corners * pa.mean_depth
+                             : 0;
     if (prevPts > 0 && pts > 0) jumpPts = std::max(jumpPts, std::abs(pts - prevPts) / prevPts);
-    if (prevPatch > 0 && patch > 0) jumpPatch = std::max(jumpPatch, std::abs(patch - prevPatch) / prevPatch);
+    if (prevPatch > 0 && patch > 0)
+      jumpPatch = std::max(jumpPatch, std::abs(patch - prevPatch) / prevPatch);
     prevPts = pts, prevPatch = patch;
   }
-  INFO("largest step-to-step change over 2 um of sliding: per-point " << jumpPts << ", patch " << jumpPatch);
-  CHECK(jumpPts > 0.1);      // the seed's law jumps as corners appear
-  CHECK(jumpPatch < 1e-9);   // parallel faces: the patch law's force does not change at all
+  INFO("largest step-to-step change over 2 um of sliding: per-point " << jumpPts << ", patch "
+                                                                      << jumpPatch);
+  CHECK(jumpPts > 0.1);     // the seed's law jumps as corners appear
+  CHECK(jumpPatch < 1e-9);  // parallel faces: the patch law's force does not change at all
 }
 
-TEST_CASE("patch law: a face tilting off a wall hands over to the point law continuously", "[patch]") {
+TEST_CASE("patch law: a face tilting off a wall hands over to the point law continuously",
+          "[patch]") {
   Cubes c;
   const double delta = 1e-4;
   double prev = -1, jump = 0;
@@ -135,7 +143,9 @@ TEST_CASE("patch law: a d10 on its kite pushes at the kite's area centroid", "[p
   }
   c /= area;
   for (int v : vs) mean += A.verts[v] / 4.0;
-  INFO("area centroid " << c.transpose() << ", corner mean " << mean.transpose() << ", com " << A.verts.size());
+  INFO("area centroid " << c.transpose() << ", corner mean " << mean.transpose() << ", com "
+                        << A.verts.size());
   CHECK(std::hypot(p.center.x() - c.x(), p.center.y() - c.y()) < 1e-12);
-  CHECK(std::hypot(mean.x() - c.x(), mean.y() - c.y()) > 1e-4);  // the seed's resultant is elsewhere
+  CHECK(std::hypot(mean.x() - c.x(), mean.y() - c.y()) >
+        1e-4);  // the seed's resultant is elsewhere
 }

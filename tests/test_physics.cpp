@@ -44,7 +44,9 @@ Shape roundedCube() {
 }
 
 // Places a polyhedral body with face f down, resting at overlap `overlap` on z = 0.
-Quat faceDown(const Shape& s, int f) { return Quat::FromTwoVectors(s.core.faces()[f].normal, -Vec3::UnitZ()); }
+Quat faceDown(const Shape& s, int f) {
+  return Quat::FromTwoVectors(s.core.faces()[f].normal, -Vec3::UnitZ());
+}
 double restHeight(const Shape& s, const Quat& q, double overlap) {
   double zmin = 1e300;
   for (const Vec3& v : s.core.verts()) zmin = std::min(zmin, (q * v).z());
@@ -56,7 +58,8 @@ double restHeight(const Shape& s, const Quat& q, double overlap) {
 TEST_CASE("a block on an incline sticks below tan(theta) = mu and slides at g(sin - mu cos) above",
           "[physics]") {
   const double mu = 0.28;
-  for (FrictionMode mode : {FrictionMode::PerPair, FrictionMode::PerPoint, FrictionMode::PerPairDeepest}) {
+  for (FrictionMode mode :
+       {FrictionMode::PerPair, FrictionMode::PerPoint, FrictionMode::PerPairDeepest}) {
     for (double deg : {10.0, 14.0, 20.0, 30.0}) {
       // The seed's deepest-point friction ratchets on a face (see world.cpp): tested sliding only.
       if (mode == FrictionMode::PerPairDeepest && deg < 25) continue;
@@ -66,14 +69,15 @@ TEST_CASE("a block on an incline sticks below tan(theta) = mu and slides at g(si
       Simulator sim(w.m);
       const Shape& s = w.m.shapes[0];
       const double mass = w.m.bodies[0].mass;
-      sim.setPose(0, Vec3(0, 0, restHeight(s, Quat::Identity(), mass * g0 * std::cos(th) / (4 * 5e4))),
+      sim.setPose(0,
+                  Vec3(0, 0, restHeight(s, Quat::Identity(), mass * g0 * std::cos(th) / (4 * 5e4))),
                   Quat::Identity());
       sim.run(0.05);
       const double x1 = sim.state().x[0].x(), v1 = sim.state().v[0].x();
       sim.run(0.2);
       const double x2 = sim.state().x[0].x(), v2 = sim.state().v[0].x();
-      INFO((mode == FrictionMode::PerPoint ? "per point" : "per pair") << ", " << deg << " deg: x moved " << x2 - x1
-                                                                      << " m, a " << (v2 - v1) / 0.2);
+      INFO((mode == FrictionMode::PerPoint ? "per point" : "per pair")
+           << ", " << deg << " deg: x moved " << x2 - x1 << " m, a " << (v2 - v1) / 0.2);
       if (std::tan(th) < mu) {
         CHECK(std::abs(x2 - x1) < 1e-6);
       } else {
@@ -165,8 +169,8 @@ TEST_CASE("each die resting on each of its faces stays still", "[physics]") {
         sim.run(0.1);
         const Vec3 dx = sim.state().x[0] - x0;
         const double rot = sim.state().q[0].angularDistance(q);
-        INFO(d.name << " face " << f << (law == PatchLaw::Area ? " patch law" : " per-point law") << ": drift "
-                    << dx.transpose() << " rotation " << rot);
+        INFO(d.name << " face " << f << (law == PatchLaw::Area ? " patch law" : " per-point law")
+                    << ": drift " << dx.transpose() << " rotation " << rot);
         CHECK(sim.state().v[0].norm() < 1e-4);
         CHECK(sim.state().w[0].norm() < 1e-2);
         CHECK(std::hypot(dx.x(), dx.y()) < 1e-6);
@@ -176,7 +180,8 @@ TEST_CASE("each die resting on each of its faces stays still", "[physics]") {
   }
 }
 
-TEST_CASE("a cube on a rising incline slides at tan = mu, or tips over its edge when mu is large", "[physics]") {
+TEST_CASE("a cube on a rising incline slides at tan = mu, or tips over its edge when mu is large",
+          "[physics]") {
   const double rate = 0.1;  // rad/s
   for (double mu : {0.3, 1.5}) {
     Model m;
@@ -191,7 +196,8 @@ TEST_CASE("a cube on a rising incline slides at tan = mu, or tips over its edge 
     m.finalize();
     Simulator sim(m);
     const Shape& s = m.shapes[0];
-    sim.setPose(cube, Vec3(0, 0, restHeight(s, Quat::Identity(), m.bodies[0].mass * g0 / 2e5)), Quat::Identity());
+    sim.setPose(cube, Vec3(0, 0, restHeight(s, Quat::Identity(), m.bodies[0].mass * g0 / 2e5)),
+                Quat::Identity());
     double slide_at = -1, tip_at = -1;
     while (sim.state().time < 9 && slide_at < 0 && tip_at < 0) {
       sim.step();
@@ -206,7 +212,8 @@ TEST_CASE("a cube on a rising incline slides at tan = mu, or tips over its edge 
     // tan(theta) = h / (h + r), h the core's half edge (41.1 deg for the seed's d6, not 45).
     const double h = s.core.inradius();
     const double tip = std::atan(h / (h + s.radius));
-    INFO("mu " << mu << ": slides at " << slide_at * deg << " deg, tips at " << tip_at * deg << " deg");
+    INFO("mu " << mu << ": slides at " << slide_at * deg << " deg, tips at " << tip_at * deg
+               << " deg");
     if (mu < 1) {
       CHECK(tip_at < 0);
       CHECK(slide_at * deg > std::atan(mu) * deg);
@@ -230,7 +237,8 @@ TEST_CASE("cohesion: equilibrium overlap fc/kn, pull-off force fc, no energy gai
     m.addMaterial(c);
     const int s = m.addParticle(m.addShape(makeSphere(R)), 0);
     // A ceiling at z = 0 facing down; the sphere hangs below it.
-    m.addWall(m.addShape(makePlane()), 0, Vec3::Zero(), Quat::FromTwoVectors(Vec3::UnitZ(), -Vec3::UnitZ()));
+    m.addWall(m.addShape(makePlane()), 0, Vec3::Zero(),
+              Quat::FromTwoVectors(Vec3::UnitZ(), -Vec3::UnitZ()));
     m.options.gravity = Vec3(0, 0, gz);
     m.finalize();
     Simulator sim(m);
@@ -276,7 +284,8 @@ TEST_CASE("e = 1 without friction conserves energy", "[physics]") {
   m.finalize();
   Simulator sim(m);
   placeOnGrid(sim, 0, 0.04, 0.04, 0.025, 0.001, 3);
-  for (int i = 0; i < 30; ++i) sim.state().v[i] = Vec3(0.3 * ((i * 7) % 5 - 2), 0.2 * ((i * 3) % 5 - 2), 0);
+  for (int i = 0; i < 30; ++i)
+    sim.state().v[i] = Vec3(0.3 * ((i * 7) % 5 - 2), 0.2 * ((i * 3) % 5 - 2), 0);
   const double e0 = sim.kineticEnergy() + sim.potentialEnergy();
   double worst = 0;
   for (int k = 0; k < 30000; ++k) {

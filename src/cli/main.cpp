@@ -10,7 +10,8 @@ namespace {
 void usage(std::ostream& o) {
   o << "facet: DEM of real-shaped particles (dice, spheres) in hoppers\n"
        "usage:\n"
-       "  facet bench heap      time per step of a settled heap of 322 mixed rounded dice, by stage\n"
+       "  facet bench heap      time per step of a settled heap of 322 mixed rounded dice, by "
+       "stage\n"
        "  facet bench spheres   the same for 322 spheres in the 45 x 2.5 cm slice at dt = 1e-5 s\n"
        "  facet demo [--out DIR] drop dice into a box and write their trajectory (CSV)\n";
 }

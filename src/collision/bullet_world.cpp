@@ -17,13 +17,18 @@
 #include "core/model.h"
 #include "core/state.h"
 
-static_assert(sizeof(btScalar) == 8, "facet must link the double-precision Bullet (bullet-float64)");
+static_assert(sizeof(btScalar) == 8,
+              "facet must link the double-precision Bullet (bullet-float64)");
 
 namespace facet {
 namespace {
 
-inline btVector3 toBt(const Vec3& v) { return btVector3(v.x(), v.y(), v.z()); }
-inline Vec3 fromBt(const btVector3& v) { return Vec3(v.x(), v.y(), v.z()); }
+inline btVector3 toBt(const Vec3& v) {
+  return btVector3(v.x(), v.y(), v.z());
+}
+inline Vec3 fromBt(const btVector3& v) {
+  return Vec3(v.x(), v.y(), v.z());
+}
 inline btTransform toBt(const Vec3& x, const Quat& q) {
   return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), toBt(x));
 }
@@ -76,8 +81,9 @@ CollisionWorld::CollisionWorld(const Model& model, double extra) : impl_(new Imp
     obj->setWorldTransform(toBt(body.x0, body.q0));
     const bool wall = body.kind != BodyKind::Dynamic;
     if (wall)
-      obj->setCollisionFlags(body.kind == BodyKind::Static ? btCollisionObject::CF_STATIC_OBJECT
-                                                           : btCollisionObject::CF_KINEMATIC_OBJECT);
+      obj->setCollisionFlags(body.kind == BodyKind::Static
+                                 ? btCollisionObject::CF_STATIC_OBJECT
+                                 : btCollisionObject::CF_KINEMATIC_OBJECT);
     const int group = wall ? btBroadphaseProxy::StaticFilter : btBroadphaseProxy::DefaultFilter;
     const int mask = wall ? btBroadphaseProxy::DefaultFilter : btBroadphaseProxy::AllFilter;
     I.world.addCollisionObject(obj.get(), group, mask);
@@ -121,14 +127,17 @@ void CollisionWorld::candidatePairs(const State& state, std::vector<std::pair<in
   out.clear();
   out.reserve(n);
   for (int i = 0; i < n; ++i) {
-    const int a = static_cast<btCollisionObject*>(pairs[i].m_pProxy0->m_clientObject)->getUserIndex();
-    const int b = static_cast<btCollisionObject*>(pairs[i].m_pProxy1->m_clientObject)->getUserIndex();
+    const int a =
+        static_cast<btCollisionObject*>(pairs[i].m_pProxy0->m_clientObject)->getUserIndex();
+    const int b =
+        static_cast<btCollisionObject*>(pairs[i].m_pProxy1->m_clientObject)->getUserIndex();
     out.emplace_back(std::min(a, b), std::max(a, b));
   }
   std::sort(out.begin(), out.end());
 }
 
-bool CollisionWorld::gjkDirection(int a, int b, const State& state, Vec3& n_ab, double& core_distance) {
+bool CollisionWorld::gjkDirection(int a, int b, const State& state, Vec3& n_ab,
+                                  double& core_distance) {
   Impl& I = *impl_;
   const auto* sa = static_cast<const btConvexShape*>(I.shapes[I.model.bodies[a].shape].get());
   const auto* sb = static_cast<const btConvexShape*>(I.shapes[I.model.bodies[b].shape].get());
@@ -147,7 +156,11 @@ bool CollisionWorld::gjkDirection(int a, int b, const State& state, Vec3& n_ab, 
   return std::isfinite(core_distance);
 }
 
-int CollisionWorld::objectCount() const { return static_cast<int>(impl_->objects.size()); }
-int CollisionWorld::scalarBytes() { return static_cast<int>(sizeof(btScalar)); }
+int CollisionWorld::objectCount() const {
+  return static_cast<int>(impl_->objects.size());
+}
+int CollisionWorld::scalarBytes() {
+  return static_cast<int>(sizeof(btScalar));
+}
 
 }  // namespace facet

@@ -15,26 +15,26 @@ inline uint32_t featureKey(FeatureKind k, int fa, int fb) {
 }
 
 struct ContactPoint {
-  Vec3 point;       // midpoint of the overlap along the normal (m)
-  Vec3 normal;      // unit, from body a towards body b
-  double depth;     // overlap (m); negative: a gap still within the cohesion distance
-  uint32_t key;     // feature key, stable while the same features touch
+  Vec3 point;    // midpoint of the overlap along the normal (m)
+  Vec3 normal;   // unit, from body a towards body b
+  double depth;  // overlap (m); negative: a gap still within the cohesion distance
+  uint32_t key;  // feature key, stable while the same features touch
 };
 
 // A pair of bodies in contact and the range of its points in the contact list.
 struct ContactPair {
-  int a = 0, b = 0;      // body indices, a < b unless b is a wall
+  int a = 0, b = 0;  // body indices, a < b unless b is a wall
   int first = 0, count = 0;
 };
 
 // A convex core placed in the world: vertices and face planes in world coordinates.
 struct PosedPolyhedron {
   const ConvexPolyhedron* core = nullptr;
-  double radius = 0;               // rounding radius (m)
-  bool thin = false;               // a flat polygon: both faces solid
-  std::vector<Vec3> verts;         // world (m)
-  std::vector<Vec3> normals;       // world face normals
-  std::vector<double> offsets;     // n . x = offset (m)
+  double radius = 0;            // rounding radius (m)
+  bool thin = false;            // a flat polygon: both faces solid
+  std::vector<Vec3> verts;      // world (m)
+  std::vector<Vec3> normals;    // world face normals
+  std::vector<double> offsets;  // n . x = offset (m)
 };
 
 void posePolyhedron(const ConvexPolyhedron& core, double radius, const Quat& q, const Vec3& x,

@@ -6,7 +6,8 @@
 
 namespace facet {
 
-void posePolyhedron(const ConvexPolyhedron& core, double radius, const Quat& q, const Vec3& x, PosedPolyhedron& out) {
+void posePolyhedron(const ConvexPolyhedron& core, double radius, const Quat& q, const Vec3& x,
+                    PosedPolyhedron& out) {
   out.core = &core;
   out.radius = radius;
   const Mat3 R = q.toRotationMatrix();
@@ -36,7 +37,8 @@ inline double segmentClosest(const Vec3& a, const Vec3& b, const Vec3& p, Vec3& 
 
 // Closest point of p on core P using only faces in `mask` (bit f set) for the polygon
 // tests; `mask` = all ones uses every face.
-double closestMasked(const PosedPolyhedron& P, const Vec3& p, uint64_t mask, Vec3& q, int& kind, int& index) {
+double closestMasked(const PosedPolyhedron& P, const Vec3& p, uint64_t mask, Vec3& q, int& kind,
+                     int& index) {
   const ConvexPolyhedron& core = *P.core;
   const int nf = static_cast<int>(P.normals.size());
   double maxsd = -kInf;
@@ -92,8 +94,8 @@ double closestMasked(const PosedPolyhedron& P, const Vec3& p, uint64_t mask, Vec
   return std::sqrt(best2);
 }
 
-inline void emit(std::vector<ContactPoint>& out, const Vec3& pa, const Vec3& pb, double d, double ra, double rb,
-                 uint32_t key) {
+inline void emit(std::vector<ContactPoint>& out, const Vec3& pa, const Vec3& pb, double d,
+                 double ra, double rb, uint32_t key) {
   // pa on core A, pb on core B, d = |pb - pa| > 0.
   const Vec3 n = (pb - pa) / d;
   const double depth = ra + rb - d;
@@ -106,8 +108,8 @@ double closestOnCore(const PosedPolyhedron& P, const Vec3& p, Vec3& q, int& kind
   return closestMasked(P, p, ~uint64_t(0), q, kind, index);
 }
 
-int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, const Vec3& n_hint, double extra,
-                        std::vector<ContactPoint>& out) {
+int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, const Vec3& n_hint,
+                        double extra, std::vector<ContactPoint>& out) {
   const size_t start = out.size();
   const double R = A.radius + B.radius + extra;
   const Vec3 n = n_hint.normalized();
@@ -200,14 +202,16 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
   return static_cast<int>(out.size() - start);
 }
 
-int planeContacts(const PosedPolyhedron& A, const Vec3& m, double c, double extra, std::vector<ContactPoint>& out) {
+int planeContacts(const PosedPolyhedron& A, const Vec3& m, double c, double extra,
+                  std::vector<ContactPoint>& out) {
   // Wall solid: {x : m . x <= c}; m is the wall's outward normal (towards the particle).
   int count = 0;
   for (int i = 0; i < static_cast<int>(A.verts.size()); ++i) {
     const double h = m.dot(A.verts[i]) - c;
     const double depth = A.radius - h;
     if (depth <= -extra) continue;
-    out.push_back({A.verts[i] - m * (A.radius - 0.5 * depth), -m, depth, featureKey(FeatureKind::VertexA, i, 0)});
+    out.push_back({A.verts[i] - m * (A.radius - 0.5 * depth), -m, depth,
+                   featureKey(FeatureKind::VertexA, i, 0)});
     ++count;
   }
   return count;
@@ -245,7 +249,8 @@ void clipPolygon(std::vector<Vec3>& poly, const Vec3& n, double d) {
 
 }  // namespace
 
-int sharpPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, std::vector<ContactPoint>& out) {
+int sharpPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B,
+                      std::vector<ContactPoint>& out) {
   const Vec3 cA = centroid(A.verts), cB = centroid(B.verts);
   // Face axes of A (normal from A to B), of B (minus its normal), then edge-edge axes.
   double best = -kInf;
@@ -276,7 +281,8 @@ int sharpPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, std::v
       const double s = axisSeparation(A, B, n);
       if (s > 0) return 0;
       // Prefer a face axis unless an edge axis is clearly better (stable patches).
-      if (s > best && s > faceBest + 1e-9 * (1 + std::abs(faceBest))) best = s, bestType = 2, bestEa = i, bestEb = j, bestN = n;
+      if (s > best && s > faceBest + 1e-9 * (1 + std::abs(faceBest)))
+        best = s, bestType = 2, bestEa = i, bestEb = j, bestN = n;
     }
   }
   const size_t start = out.size();
@@ -292,7 +298,8 @@ int sharpPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, std::v
     const double s = std::clamp((b * f - c * e) / denom, 0.0, 1.0);
     const double t = std::clamp((a * f - b * c) / denom, 0.0, 1.0);
     const Vec3 c1 = p1 + s * d1, c2 = p2 + t * d2;
-    out.push_back({0.5 * (c1 + c2), bestN, -best, featureKey(FeatureKind::EdgeEdge, bestEa, bestEb)});
+    out.push_back(
+        {0.5 * (c1 + c2), bestN, -best, featureKey(FeatureKind::EdgeEdge, bestEa, bestEb)});
     return 1;
   }
   // Reference face on A (type 0) or B (type 1); incident face: the other body's face most

@@ -17,8 +17,8 @@ namespace facet {
 double closestOnCore(const PosedPolyhedron& P, const Vec3& p, Vec3& q, int& kind, int& index);
 
 // Appends the contact points of A and B whose depth exceeds -extra (m). Returns the count.
-int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, const Vec3& n_hint, double extra,
-                        std::vector<ContactPoint>& out);
+int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, const Vec3& n_hint,
+                        double extra, std::vector<ContactPoint>& out);
 
 // Polyhedron against the half-space {x : n . x <= offset}; normal of the records = n
 // (from the particle into the wall).
@@ -27,6 +27,7 @@ int planeContacts(const PosedPolyhedron& A, const Vec3& n, double offset, double
 
 // Sharp polyhedra (both radii 0): exact separating-axis test, then the incident face
 // clipped against the reference face, depths along the reference normal.
-int sharpPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, std::vector<ContactPoint>& out);
+int sharpPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B,
+                      std::vector<ContactPoint>& out);
 
 }  // namespace facet

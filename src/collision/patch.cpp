@@ -39,8 +39,8 @@ int bestFace(const PosedPolyhedron& P, const Vec3& dir) {
 
 }  // namespace
 
-bool facePatch(const PosedPolyhedron& A, const PosedPolyhedron* B, const Vec3& plane_m, double plane_c, const Vec3& n,
-               double tilt_full, double tilt_off, Patch& out) {
+bool facePatch(const PosedPolyhedron& A, const PosedPolyhedron* B, const Vec3& plane_m,
+               double plane_c, const Vec3& n, double tilt_full, double tilt_off, Patch& out) {
   const int fa = bestFace(A, n);
   const Vec3 nA = A.normals[fa];
   const double dA = A.offsets[fa];

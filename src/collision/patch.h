@@ -19,18 +19,18 @@
 namespace facet {
 
 struct Patch {
-  double weight = 0;        // blend: 1 = patch law, 0 = per-point law
-  Vec3 normal;              // from a towards b (unit)
-  Vec3 center;              // centre of pressure (m)
-  double mean_depth = 0;    // area-weighted mean overlap <d> (m)
-  double area = 0;          // overlap polygon area (m^2)
-  double corners = 0;       // C (-)
+  double weight = 0;      // blend: 1 = patch law, 0 = per-point law
+  Vec3 normal;            // from a towards b (unit)
+  Vec3 center;            // centre of pressure (m)
+  double mean_depth = 0;  // area-weighted mean overlap <d> (m)
+  double area = 0;        // overlap polygon area (m^2)
+  double corners = 0;     // C (-)
 };
 
 // `n` is the pair's contact direction (a -> b). B may be null for a plane wall whose outward
 // normal is `plane_m` (towards A) and offset `plane_c`. Returns false when the two nearest
 // faces are not within tilt_off of parallel or the clipped polygon is empty.
-bool facePatch(const PosedPolyhedron& A, const PosedPolyhedron* B, const Vec3& plane_m, double plane_c, const Vec3& n,
-               double tilt_full, double tilt_off, Patch& out);
+bool facePatch(const PosedPolyhedron& A, const PosedPolyhedron* B, const Vec3& plane_m,
+               double plane_c, const Vec3& n, double tilt_full, double tilt_off, Patch& out);
 
 }  // namespace facet

@@ -6,7 +6,8 @@
 
 namespace facet {
 
-bool sphereSphere(const Vec3& xa, double ra, const Vec3& xb, double rb, double extra, ContactPoint& c) {
+bool sphereSphere(const Vec3& xa, double ra, const Vec3& xb, double rb, double extra,
+                  ContactPoint& c) {
   const Vec3 d = xb - xa;
   const double R = ra + rb + extra;
   const double d2 = d.squaredNorm();
@@ -19,7 +20,8 @@ bool sphereSphere(const Vec3& xa, double ra, const Vec3& xb, double rb, double e
   return true;
 }
 
-bool spherePlane(const Vec3& xa, double ra, const Vec3& m, double offset, double extra, ContactPoint& c) {
+bool spherePlane(const Vec3& xa, double ra, const Vec3& m, double offset, double extra,
+                 ContactPoint& c) {
   const double h = m.dot(xa) - offset;
   const double depth = ra - h;
   if (depth <= -extra) return false;
@@ -30,7 +32,8 @@ bool spherePlane(const Vec3& xa, double ra, const Vec3& m, double offset, double
   return true;
 }
 
-bool spherePolyhedron(const Vec3& xa, double ra, const PosedPolyhedron& B, double extra, ContactPoint& c) {
+bool spherePolyhedron(const Vec3& xa, double ra, const PosedPolyhedron& B, double extra,
+                      ContactPoint& c) {
   Vec3 q;
   int kind = 0, idx = 0;
   const double d = closestOnCore(B, xa, q, kind, idx);

@@ -5,8 +5,8 @@
 
 namespace facet {
 
-NormalForce normalForce(const PairParams& p, double d, double drate, double m_eff, double r_eff, double scale,
-                        double damp_scale) {
+NormalForce normalForce(const PairParams& p, double d, double drate, double m_eff, double r_eff,
+                        double scale, double damp_scale) {
   NormalForce f;
   if (d > 0) {
     if (p.law == NormalLaw::Linear) {
@@ -16,16 +16,16 @@ NormalForce normalForce(const PairParams& p, double d, double drate, double m_ef
     } else {
       const double kh = 4.0 / 3.0 * p.E_eff * std::sqrt(r_eff) * scale;
       const double sd = std::sqrt(d);
-      f.repulsive =
-          std::max(0.0, kh * d * sd + damp_scale * p.hertz_damping * std::sqrt(m_eff * kh) * std::sqrt(sd) * drate);
+      f.repulsive = std::max(0.0, kh * d * sd + damp_scale * p.hertz_damping *
+                                                    std::sqrt(m_eff * kh) * std::sqrt(sd) * drate);
     }
   }
   if (p.fc > 0 && d > -p.dc) f.cohesive = p.fc * std::min(1.0, 1.0 + d / p.dc) * scale;
   return f;
 }
 
-Vec3 tangentialForce(const PairParams& p, double f_rep, const Vec3& n, const Vec3& vt, double dt, double m_eff,
-                     double depth, double r_eff, Vec3& spring) {
+Vec3 tangentialForce(const PairParams& p, double f_rep, const Vec3& n, const Vec3& vt, double dt,
+                     double m_eff, double depth, double r_eff, Vec3& spring) {
   double kt = p.kt;
   if (p.law == NormalLaw::Hertz) kt = 8 * p.G_eff * std::sqrt(r_eff * std::max(depth, 0.0));
   rotateIntoPlane(spring, n);
@@ -45,13 +45,14 @@ Vec3 tangentialForce(const PairParams& p, double f_rep, const Vec3& n, const Vec
   return fs - ct * vt;
 }
 
-Vec3 rollingTorque(const PairParams& p, double f_rep, const Vec3& n, const Vec3& w_rel, double dt, double r_eff,
-                   Vec3& spring) {
+Vec3 rollingTorque(const PairParams& p, double f_rep, const Vec3& n, const Vec3& w_rel, double dt,
+                   double r_eff, Vec3& spring) {
   if (p.mu_roll <= 0) return Vec3::Zero();
   rotateIntoPlane(spring, n);
   spring += (w_rel - n * n.dot(w_rel)) * dt;
   double kn = p.kn;
-  if (p.law == NormalLaw::Hertz) kn = 4.0 / 3.0 * p.E_eff * std::sqrt(r_eff);  // scale only matters via the cap
+  if (p.law == NormalLaw::Hertz)
+    kn = 4.0 / 3.0 * p.E_eff * std::sqrt(r_eff);  // scale only matters via the cap
   const double kr = 2.25 * kn * p.mu_roll * p.mu_roll * r_eff * r_eff;
   const double cap = p.mu_roll * r_eff * f_rep;
   const double len = spring.norm();

@@ -28,8 +28,8 @@ struct NormalForce {
 
 // `scale` multiplies stiffness and damping (the patch law's corner count C); `damp_scale`
 // multiplies the damping alone (the onset correction, see onsetDampingScale).
-NormalForce normalForce(const PairParams& p, double depth, double depth_rate, double m_eff, double r_eff,
-                        double scale = 1, double damp_scale = 1);
+NormalForce normalForce(const PairParams& p, double depth, double depth_rate, double m_eff,
+                        double r_eff, double scale = 1, double damp_scale = 1);
 
 // The dashpot force jumps from 0 to c v at first touch. Kick-drift-kick applies each force
 // sample for one step around its time, so a contact that began a fraction of a step before
@@ -44,12 +44,12 @@ inline double onsetDampingScale(double depth, double depth_rate, double dt) {
 
 // Tangential force on body b (N); updates `spring` (m). n from a to b; vt = tangential
 // velocity of b relative to a at the contact (m/s).
-Vec3 tangentialForce(const PairParams& p, double f_rep, const Vec3& n, const Vec3& vt, double dt, double m_eff,
-                     double depth, double r_eff, Vec3& spring);
+Vec3 tangentialForce(const PairParams& p, double f_rep, const Vec3& n, const Vec3& vt, double dt,
+                     double m_eff, double depth, double r_eff, Vec3& spring);
 
 // Rolling-resistance torque on body a (N m); b gets the opposite. w_rel = w_a - w_b.
-Vec3 rollingTorque(const PairParams& p, double f_rep, const Vec3& n, const Vec3& w_rel, double dt, double r_eff,
-                   Vec3& spring);
+Vec3 rollingTorque(const PairParams& p, double f_rep, const Vec3& n, const Vec3& w_rel, double dt,
+                   double r_eff, Vec3& spring);
 
 // Keeps a history vector in the tangent plane of n with its length unchanged.
 inline void rotateIntoPlane(Vec3& s, const Vec3& n) {

@@ -41,7 +41,9 @@ double linearDampingRatio(double e) {
   return bisectDecreasing(linearRestitution, e, 0.0, 50.0);
 }
 
-double linearContactTime(double zeta, double k, double m) { return linearEndTime(zeta) / std::sqrt(k / m); }
+double linearContactTime(double zeta, double k, double m) {
+  return linearEndTime(zeta) / std::sqrt(k / m);
+}
 
 double linearPeakOverlap(double zeta, double k, double m, double v0) {
   const double w0 = std::sqrt(k / m);

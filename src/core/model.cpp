@@ -23,8 +23,8 @@ Shape makeSphere(double radius, const std::string& name) {
   return s;
 }
 
-Shape makePolyhedron(const ConvexPolyhedron& core, double rounding, const std::string& name, Mat3* to_body_R,
-                     Vec3* to_body_c) {
+Shape makePolyhedron(const ConvexPolyhedron& core, double rounding, const std::string& name,
+                     Mat3* to_body_R, Vec3* to_body_c) {
   if (rounding < 0) throw ModelError("shape '" + name + "': rounding radius must be >= 0 m");
   const MassProperties mp = massFromMoments(rounding > 0 ? roundedPolyhedronMoments(core, rounding)
                                                          : polyhedronMoments(core));
@@ -55,7 +55,8 @@ Shape makePlane(const std::string& name) {
 
 Shape makeBox(const Vec3& h, const std::string& name) {
   std::vector<Vec3> p;
-  for (int i = 0; i < 8; ++i) p.push_back({i & 1 ? h.x() : -h.x(), i & 2 ? h.y() : -h.y(), i & 4 ? h.z() : -h.z()});
+  for (int i = 0; i < 8; ++i)
+    p.push_back({i & 1 ? h.x() : -h.x(), i & 2 ? h.y() : -h.y(), i & 4 ? h.z() : -h.z()});
   Shape s;
   s.name = name;
   s.type = ShapeType::Polyhedron;
@@ -128,14 +129,17 @@ struct Kind {
   double m_n, m_t;  // effective masses for normal and tangential loads (kg); 0 for walls
   int points;       // largest number of contact points this body brings to a patch
   bool wall;
-  bool operator<(const Kind& o) const { return std::tie(shape, material, wall) < std::tie(o.shape, o.material, o.wall); }
+  bool operator<(const Kind& o) const {
+    return std::tie(shape, material, wall) < std::tie(o.shape, o.material, o.wall);
+  }
 };
 
 }  // namespace
 
 void Model::finalize(double impact_speed) {
   if (!(options.dt > 0) || !std::isfinite(options.dt))
-    throw ModelError("time step dt = " + std::to_string(options.dt) + " s is invalid; expected > 0");
+    throw ModelError("time step dt = " + std::to_string(options.dt) +
+                     " s is invalid; expected > 0");
   if (materials.empty()) throw ModelError("the model has no materials");
   pairs_ = PairTable(materials, pair_overrides);
   stability_ = StabilityInfo{};
@@ -172,7 +176,8 @@ void Model::finalize(double impact_speed) {
       const Body* bj = j->wall ? nullptr : firstBody(*j);
       const double mstar = 1.0 / (1.0 / firstBody(*i)->mass + (bj ? 1.0 / bj->mass : 0.0));
       // A face-face patch has at most as many corners as its two faces together.
-      const int points = sj.type == ShapeType::Plane ? i->points : std::max(1, i->points + j->points - 1);
+      const int points =
+          sj.type == ShapeType::Plane ? i->points : std::max(1, i->points + j->points - 1);
       const double ri = si.radius;
       const double rj = sj.type == ShapeType::Plane ? 0.0 : sj.radius;
       const double rstar = (ri > 0 && rj > 0) ? ri * rj / (ri + rj) : std::max(ri, rj);
@@ -180,7 +185,8 @@ void Model::finalize(double impact_speed) {
       if (p.law == NormalLaw::Hertz) {
         // Stiffness at the peak overlap of an impact at `impact_speed`.
         const double R = std::max(rstar, 1e-12);
-        const double dmax = std::pow(15 * mstar * impact_speed * impact_speed / (16 * p.E_eff * std::sqrt(R)), 0.4);
+        const double dmax =
+            std::pow(15 * mstar * impact_speed * impact_speed / (16 * p.E_eff * std::sqrt(R)), 0.4);
         kn = 2 * p.E_eff * std::sqrt(R * dmax);
         kt = 8 * p.G_eff * std::sqrt(R * dmax);
         contact = 2.87 * std::pow(mstar * mstar / (R * p.E_eff * p.E_eff * impact_speed), 0.2);
@@ -193,10 +199,11 @@ void Model::finalize(double impact_speed) {
       const double dt_pair = 2.0 / std::sqrt(w2) * (std::sqrt(1 + zeta * zeta) - zeta);
       if (dt_pair < dtc) {
         std::ostringstream why;
-        why << si.name << " ('" << materials[i->material].name << "') against " << (j->wall ? "wall " : "")
-            << sj.name << " ('" << materials[j->material].name << "'): kn = " << kn << " N/m at up to " << points
-            << " points, kt = " << kt << " N/m, effective masses " << 1.0 / inv_n << " kg (normal) and "
-            << 1.0 / inv_t << " kg (tangential), damping ratio " << zeta;
+        why << si.name << " ('" << materials[i->material].name << "') against "
+            << (j->wall ? "wall " : "") << sj.name << " ('" << materials[j->material].name
+            << "'): kn = " << kn << " N/m at up to " << points << " points, kt = " << kt
+            << " N/m, effective masses " << 1.0 / inv_n << " kg (normal) and " << 1.0 / inv_t
+            << " kg (tangential), damping ratio " << zeta;
         dtc = dt_pair;
         stability_.limiting = why.str();
       }
@@ -208,14 +215,16 @@ void Model::finalize(double impact_speed) {
   stability_.steps_per_contact = tc / options.dt;
   if (dtc < 1e300 && options.dt > dtc) {
     std::ostringstream s;
-    s << "time step dt = " << options.dt << " s exceeds the stability limit " << dtc << " s of the stiffest, lightest "
-      << "contact, " << stability_.limiting << "; use dt <= " << dtc << " s (contact time " << tc << " s)";
+    s << "time step dt = " << options.dt << " s exceeds the stability limit " << dtc
+      << " s of the stiffest, lightest "
+      << "contact, " << stability_.limiting << "; use dt <= " << dtc << " s (contact time " << tc
+      << " s)";
     throw ModelError(s.str());
   }
   if (tc < 1e300 && stability_.steps_per_contact < 20) {
     std::ostringstream s;
-    s << "only " << stability_.steps_per_contact << " steps per contact (contact time " << tc << " s, dt "
-      << options.dt << " s); about 20 or more are needed for accurate restitution";
+    s << "only " << stability_.steps_per_contact << " steps per contact (contact time " << tc
+      << " s, dt " << options.dt << " s); about 20 or more are needed for accurate restitution";
     stability_.warnings.push_back(s.str());
   }
   finalized_ = true;

@@ -20,12 +20,12 @@ enum class ShapeType {
 struct Shape {
   std::string name;
   ShapeType type = ShapeType::Sphere;
-  double radius = 0;          // sphere radius, or rounding radius of a polyhedron (m)
-  ConvexPolyhedron core;      // body frame: centre of mass at the origin, principal axes
-  double bounding_radius = 0; // radius of the bounding sphere about the origin (m)
-  double volume = 0;          // (m^3)
+  double radius = 0;           // sphere radius, or rounding radius of a polyhedron (m)
+  ConvexPolyhedron core;       // body frame: centre of mass at the origin, principal axes
+  double bounding_radius = 0;  // radius of the bounding sphere about the origin (m)
+  double volume = 0;           // (m^3)
   Vec3 inertia_per_density = Vec3::Zero();  // principal moments / density (m^5)
-  bool thin = false;          // a flat polygon (triangle-mesh wall piece); both sides solid
+  bool thin = false;  // a flat polygon (triangle-mesh wall piece); both sides solid
 };
 
 // Shapes in their body frame. Sphere and rounded/sharp polyhedra are centred on their
@@ -37,19 +37,20 @@ Shape makePolyhedron(const ConvexPolyhedron& core, double rounding, const std::s
                      Mat3* to_body_R = nullptr, Vec3* to_body_c = nullptr);
 Shape makePlane(const std::string& name = "plane");
 Shape makeBox(const Vec3& half_extents, const std::string& name = "box");  // sharp box wall
-Shape makeTriangle(const Vec3& a, const Vec3& b, const Vec3& c, const std::string& name = "triangle");
+Shape makeTriangle(const Vec3& a, const Vec3& b, const Vec3& c,
+                   const std::string& name = "triangle");
 
 enum class BodyKind { Dynamic, Static, Kinematic };
 
 // Prescribed motion of a static or kinematic body (walls). Pose(t) = (R(t) R0, x(t)).
 struct Motion {
   enum Type { None, Linear, Rotation, Sine } type = None;
-  Vec3 velocity = Vec3::Zero();   // Linear: (m/s)
-  Vec3 axis = Vec3::UnitZ();      // Rotation: unit axis through `pivot`; Sine: direction
-  Vec3 pivot = Vec3::Zero();      // Rotation: point on the axis (m)
-  double rate = 0;                // Rotation: (rad/s)
-  double amplitude = 0;           // Sine: (m)
-  double frequency = 0;           // Sine: (Hz)
+  Vec3 velocity = Vec3::Zero();       // Linear: (m/s)
+  Vec3 axis = Vec3::UnitZ();          // Rotation: unit axis through `pivot`; Sine: direction
+  Vec3 pivot = Vec3::Zero();          // Rotation: point on the axis (m)
+  double rate = 0;                    // Rotation: (rad/s)
+  double amplitude = 0;               // Sine: (m)
+  double frequency = 0;               // Sine: (Hz)
   double t_start = 0, t_end = 1e300;  // motion acts between these times (s)
 };
 
@@ -57,12 +58,12 @@ struct Body {
   int shape = 0;
   int material = 0;
   BodyKind kind = BodyKind::Dynamic;
-  double mass = 0;                   // (kg); 0 for walls
-  Vec3 inertia = Vec3::Zero();       // principal moments in the body frame (kg m^2)
-  bool isotropic = false;            // sphere-like inertia: rotation has the closed form
-  Motion motion;                     // walls only
-  double removed_at = 1e300;         // a gate: the wall stops existing at this time (s)
-  Vec3 x0 = Vec3::Zero();            // initial position (m), walls' reference pose
+  double mass = 0;              // (kg); 0 for walls
+  Vec3 inertia = Vec3::Zero();  // principal moments in the body frame (kg m^2)
+  bool isotropic = false;       // sphere-like inertia: rotation has the closed form
+  Motion motion;                // walls only
+  double removed_at = 1e300;    // a gate: the wall stops existing at this time (s)
+  Vec3 x0 = Vec3::Zero();       // initial position (m), walls' reference pose
   Quat q0 = Quat::Identity();
 };
 
@@ -78,17 +79,17 @@ enum class FrictionMode {
 };
 
 struct Options {
-  double dt = 1e-5;                         // time step (s)
-  Vec3 gravity = Vec3(0, 0, -9.81);         // (m/s^2)
-  bool two_d = false;                       // 2D: translate in x-z, rotate about y only
+  double dt = 1e-5;                  // time step (s)
+  Vec3 gravity = Vec3(0, 0, -9.81);  // (m/s^2)
+  bool two_d = false;                // 2D: translate in x-z, rotate about y only
   PatchLaw patch_law = PatchLaw::PerPoint;
   FrictionMode friction_mode = FrictionMode::PerPair;
-  double patch_tilt_full = 0.02;            // patch law fully on below this face tilt (rad)
-  double patch_tilt_off = 0.05;             // and off above this one, blended between (rad)
-  double max_overlap_fraction = 0.2;        // stop when an overlap exceeds this * particle size
-  double broadphase_margin = 5e-4;          // AABB fattening for the broadphase (m)
-  double energy_guard_slack = 0.05;         // allowed relative energy gain before stopping
-  int guard_every = 100;                    // steps between energy checks
+  double patch_tilt_full = 0.02;      // patch law fully on below this face tilt (rad)
+  double patch_tilt_off = 0.05;       // and off above this one, blended between (rad)
+  double max_overlap_fraction = 0.2;  // stop when an overlap exceeds this * particle size
+  double broadphase_margin = 5e-4;    // AABB fattening for the broadphase (m)
+  double energy_guard_slack = 0.05;   // allowed relative energy gain before stopping
+  int guard_every = 100;              // steps between energy checks
 };
 
 // Numbers derived from the model when it is built (the stability guard).

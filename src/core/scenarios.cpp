@@ -44,7 +44,8 @@ Material seedWallMaterial(bool for_spheres) {
 
 int addSeedDieShape(Model& m, DieKind kind, double rounding) {
   const DieSpec& d = seedDie(kind);
-  const ConvexPolyhedron core = rounding > 0 ? roundedDieCore(kind, d.volume, rounding) : sharpDie(kind, d.volume);
+  const ConvexPolyhedron core =
+      rounding > 0 ? roundedDieCore(kind, d.volume, rounding) : sharpDie(kind, d.volume);
   return m.addShape(makePolyhedron(core, rounding, d.name));
 }
 
@@ -101,7 +102,8 @@ int buildSphereSlice(Model& m, uint64_t seed) {
   return first;
 }
 
-void placeOnGrid(Simulator& sim, int first, double hx, double hy, double spacing, double z0, uint64_t seed) {
+void placeOnGrid(Simulator& sim, int first, double hx, double hy, double spacing, double z0,
+                 uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   const int nx = std::max(1, static_cast<int>(std::floor((2 * hx - 0.5 * spacing) / spacing)));
@@ -111,13 +113,14 @@ void placeOnGrid(Simulator& sim, int first, double hx, double hy, double spacing
     if (sim.model().bodies[i].kind == BodyKind::Dynamic) ids.push_back(i);
   const int n = static_cast<int>(ids.size());
   double rmax = 0;
-  for (int id : ids) rmax = std::max(rmax, sim.model().shapes[sim.model().bodies[id].shape].bounding_radius);
+  for (int id : ids)
+    rmax = std::max(rmax, sim.model().shapes[sim.model().bodies[id].shape].bounding_radius);
   const double jitter = std::max(0.0, 0.45 * (spacing - 2 * rmax));
   for (int k = 0; k < n; ++k) {
     const int layer = k / (nx * ny), in = k % (nx * ny);
     const int ix = in % nx, iy = in / nx;
-    const Vec3 x(-hx + spacing * (ix + 0.5 + 0.5 * (layer % 2)) + jitter * u(rng), -hy + spacing * (iy + 0.5),
-                 z0 + spacing * (layer + 0.5));
+    const Vec3 x(-hx + spacing * (ix + 0.5 + 0.5 * (layer % 2)) + jitter * u(rng),
+                 -hy + spacing * (iy + 0.5), z0 + spacing * (layer + 0.5));
     Quat q(u(rng), u(rng), u(rng), u(rng));
     if (q.norm() < 1e-3) q = Quat::Identity();
     sim.setPose(ids[k], x, q.normalized());

@@ -29,7 +29,8 @@ int buildDiceHeap(Model& m, uint64_t seed);
 // 322 spheres of radius 1 cm in the 45 x 2.5 cm slice (study 1's comparison set).
 int buildSphereSlice(Model& m, uint64_t seed);
 // Places the particles of buildDiceHeap / buildSphereSlice (grid + random orientation).
-void placeOnGrid(Simulator& sim, int first, double hx, double hy, double spacing, double z0, uint64_t seed);
+void placeOnGrid(Simulator& sim, int first, double hx, double hy, double spacing, double z0,
+                 uint64_t seed);
 
 // Steps until the kinetic energy per particle falls below `ke_per_particle` (J) or
 // `t_max` (s) passes; `progress` is called every 1000 steps. Returns the simulated time.

@@ -17,7 +17,7 @@ struct SpringHistory {
 };
 
 struct State {
-  double time = 0;     // (s)
+  double time = 0;  // (s)
   int64_t step = 0;
   std::vector<Vec3> x;    // (nbody x 3) centre of mass (m)
   std::vector<Quat> q;    // (nbody) orientation, body -> world
@@ -29,13 +29,14 @@ struct State {
   // Contact springs keyed by (body a, body b, feature); entries not touched in a step are
   // dropped at its end (the pair separated).
   std::unordered_map<uint64_t, SpringHistory> history;
-  double wall_work = 0;       // work done on the particles by moving walls (J)
-  double energy_added = 0;    // energy of particles inserted after the start (J)
+  double wall_work = 0;     // work done on the particles by moving walls (J)
+  double energy_added = 0;  // energy of particles inserted after the start (J)
 };
 
 // a, b < 2^21 bodies; feature: 22 bits (see collision/contact.h).
 inline uint64_t historyKey(int a, int b, uint32_t feature) {
-  return (static_cast<uint64_t>(a) << 43) | (static_cast<uint64_t>(b) << 22) | (feature & 0x3FFFFFu);
+  return (static_cast<uint64_t>(a) << 43) | (static_cast<uint64_t>(b) << 22) |
+         (feature & 0x3FFFFFu);
 }
 
 }  // namespace facet

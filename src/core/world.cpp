@@ -59,7 +59,8 @@ Simulator::Simulator(const Model& model) : model_(model) {
       extra_ = std::max(extra_, p.dc);
       if (p.fc > 0) {
         const double k = p.law == NormalLaw::Linear ? p.kn : 1e300;
-        cohesion_energy_per_point_ = std::max(cohesion_energy_per_point_, p.fc * p.dc / 2 + p.fc * p.fc / (2 * k));
+        cohesion_energy_per_point_ =
+            std::max(cohesion_energy_per_point_, p.fc * p.dc / 2 + p.fc * p.fc / (2 * k));
       }
     }
   for (size_t i = 0; i < n; ++i) {
@@ -69,9 +70,12 @@ Simulator::Simulator(const Model& model) : model_(model) {
     const Shape& s = model.shapes[b.shape];
     const Mat3 R0 = b.q0.toRotationMatrix();
     iyy_[i] = (R0 * b.inertia.asDiagonal() * R0.transpose())(1, 1);
-    if (s.type == ShapeType::Sphere) size_[i] = s.radius;
-    else if (s.type == ShapeType::Polyhedron) size_[i] = s.thin ? 1e300 : s.core.inradius() + s.radius;
-    else size_[i] = 1e300;
+    if (s.type == ShapeType::Sphere)
+      size_[i] = s.radius;
+    else if (s.type == ShapeType::Polyhedron)
+      size_[i] = s.thin ? 1e300 : s.core.inradius() + s.radius;
+    else
+      size_[i] = 1e300;
     if (s.type == ShapeType::Plane && b.removed_at > 0) planes_.push_back(static_cast<int>(i));
   }
   collision_ = std::make_unique<CollisionWorld>(model, extra_);
@@ -79,7 +83,9 @@ Simulator::Simulator(const Model& model) : model_(model) {
 
 Simulator::~Simulator() = default;
 
-double Simulator::bodySize(int i) const { return size_[i]; }
+double Simulator::bodySize(int i) const {
+  return size_[i];
+}
 
 void Simulator::setAngularVelocity(int i, const Vec3& w) {
   const Body& b = model_.bodies[i];
@@ -118,8 +124,10 @@ void Simulator::moveWalls(double t) {
       case Motion::Sine: {
         const double ph = 2 * kPi * m.frequency * tc;
         state_.x[i] = b.x0 + m.axis.normalized() * (m.amplitude * std::sin(ph));
-        state_.v[i] = active ? Vec3(m.axis.normalized() * (m.amplitude * 2 * kPi * m.frequency * std::cos(ph)))
-                             : Vec3::Zero();
+        state_.v[i] =
+            active
+                ? Vec3(m.axis.normalized() * (m.amplitude * 2 * kPi * m.frequency * std::cos(ph)))
+                : Vec3::Zero();
         break;
       }
       case Motion::None:
@@ -149,7 +157,8 @@ void Simulator::detectPair(int a, int b, const Vec3* dir) {
     off = m.dot(state_.x[i]);
   };
   if (sa.type == ShapeType::Sphere && sb.type == ShapeType::Sphere) {
-    if (sphereSphere(state_.x[a], sa.radius, state_.x[b], sb.radius, extra_, c)) points_.push_back(c);
+    if (sphereSphere(state_.x[a], sa.radius, state_.x[b], sb.radius, extra_, c))
+      points_.push_back(c);
   } else if (sa.type == ShapeType::Sphere && sb.type == ShapeType::Plane) {
     Vec3 m;
     double off;
@@ -187,10 +196,12 @@ void Simulator::detectPair(int a, int b, const Vec3* dir) {
                            (sa.radius > 0 || sb.radius > 0) && d >= sa.radius + sb.radius;
       if (d > limit || coreHit) {
         std::ostringstream s;
-        s << "blow-up at t = " << state_.time << " s (step " << state_.step << "): overlap " << d << " m between body "
-          << a << " (" << sa.name << ") and body " << b << " (" << sb.name << ") exceeds ";
+        s << "blow-up at t = " << state_.time << " s (step " << state_.step << "): overlap " << d
+          << " m between body " << a << " (" << sa.name << ") and body " << b << " (" << sb.name
+          << ") exceeds ";
         if (coreHit)
-          s << "the sum of their rounding radii " << sa.radius + sb.radius << " m (their cores intersect)";
+          s << "the sum of their rounding radii " << sa.radius + sb.radius
+            << " m (their cores intersect)";
         else
           s << "the limit " << limit << " m (max_overlap_fraction of the smaller body's size)";
         s << "; the time step is too large or the impact too fast for this stiffness";
@@ -218,7 +229,8 @@ void Simulator::detect() {
       const Body& bb = model_.bodies[b];
       if (ba.removed_at <= time || bb.removed_at <= time) continue;
       if (ba.kind == BodyKind::Dynamic && bb.kind == BodyKind::Dynamic) {
-        const double r = model_.shapes[ba.shape].bounding_radius + model_.shapes[bb.shape].bounding_radius + extra_;
+        const double r = model_.shapes[ba.shape].bounding_radius +
+                         model_.shapes[bb.shape].bounding_radius + extra_;
         if ((state_.x[a] - state_.x[b]).squaredNorm() >= r * r) continue;
       }
       const Shape& sa = model_.shapes[ba.shape];
@@ -228,6 +240,8 @@ void Simulator::detect() {
         double dist;
         if (sa.radius == 0 && sb.radius == 0) {
           n = Vec3::Zero();
+        } else if (auto it = last_normal_.find(historyKey(a, b, 0)); it != last_normal_.end()) {
+          n = it->second;
         } else if (!collision_->gjkDirection(a, b, state_, n, dist)) {
           n = state_.x[b] - state_.x[a];
         }
@@ -253,7 +267,19 @@ void Simulator::detect() {
   }
   {
     StageTimer t(times_.manifold, timing_);
-    for (size_t k = 0; k < poly.size(); ++k) detectPair(poly[k].first, poly[k].second, &directions_[k]);
+    next_normal_.clear();
+    for (size_t k = 0; k < poly.size(); ++k) {
+      const size_t before = pairs_.size();
+      detectPair(poly[k].first, poly[k].second, &directions_[k]);
+      if (pairs_.size() > before) {  // keep the deepest point's normal for the next step
+        const ContactPair& cp = pairs_.back();
+        int deep = cp.first;
+        for (int i = cp.first; i < cp.first + cp.count; ++i)
+          if (points_[i].depth > points_[deep].depth) deep = i;
+        next_normal_[historyKey(cp.a, cp.b, 0)] = points_[deep].normal;
+      }
+    }
+    last_normal_.swap(next_normal_);
   }
 }
 
@@ -281,11 +307,16 @@ void Simulator::contactForces() {
     if (opt.two_d) f.y() = 0, t.x() = 0, t.z() = 0;
     v_pred_[i] = state_.v[i] + f * (0.5 * dt / bd.mass);
     const Vec3 L = state_.L[i] + t * (0.5 * dt);
-    if (opt.two_d) w_pred_[i] = Vec3(0, L.y() / iyy_[i], 0);
-    else if (bd.isotropic) w_pred_[i] = L / bd.inertia.x();
-    else w_pred_[i] = RigidDrift::angularVelocity(state_.q[i], L, bd.inertia);
+    if (opt.two_d)
+      w_pred_[i] = Vec3(0, L.y() / iyy_[i], 0);
+    else if (bd.isotropic)
+      w_pred_[i] = L / bd.inertia.x();
+    else
+      w_pred_[i] = RigidDrift::angularVelocity(state_.q[i], L, bd.inertia);
   }
-  auto pointVelocity = [&](int i, const Vec3& p) { return Vec3(v_pred_[i] + w_pred_[i].cross(p - state_.x[i])); };
+  auto pointVelocity = [&](int i, const Vec3& p) {
+    return Vec3(v_pred_[i] + w_pred_[i].cross(p - state_.x[i]));
+  };
   for (const ContactPair& cp : pairs_) {
     const int a = cp.a, b = cp.b;
     const Body& ba = model_.bodies[a];
@@ -293,7 +324,8 @@ void Simulator::contactForces() {
     const Shape& sa = model_.shapes[ba.shape];
     const Shape& sb = model_.shapes[bb.shape];
     const PairParams& p = model_.pairs().get(ba.material, bb.material);
-    const double inv = (ba.kind == BodyKind::Dynamic ? 1.0 / ba.mass : 0.0) + (bb.kind == BodyKind::Dynamic ? 1.0 / bb.mass : 0.0);
+    const double inv = (ba.kind == BodyKind::Dynamic ? 1.0 / ba.mass : 0.0) +
+                       (bb.kind == BodyKind::Dynamic ? 1.0 / bb.mass : 0.0);
     const double m_eff = 1.0 / inv;
     const double ra = sa.type == ShapeType::Plane ? 0.0 : sa.radius;
     const double rb = sb.type == ShapeType::Plane ? 0.0 : sb.radius;
@@ -317,8 +349,8 @@ void Simulator::contactForces() {
           m = state_.q[b] * Vec3::UnitZ();
           off = m.dot(state_.x[b]);
         }
-        if (facePatch(posed(a), plane ? nullptr : &posed(b), m, off, pts[deep].normal, opt.patch_tilt_full,
-                      opt.patch_tilt_off, patch))
+        if (facePatch(posed(a), plane ? nullptr : &posed(b), m, off, pts[deep].normal,
+                      opt.patch_tilt_full, opt.patch_tilt_off, patch))
           lam = patch.weight;
       }
     }
@@ -334,8 +366,8 @@ void Simulator::contactForces() {
         const ContactPoint& c = pts[k];
         const Vec3 vrel = pointVelocity(b, c.point) - pointVelocity(a, c.point);
         const double rate = -vrel.dot(c.normal);
-        const NormalForce nf =
-            normalForce(p, c.depth, rate, m_eff, r_eff, 1.0, onset ? onsetDampingScale(c.depth, rate, dt) : 1.0);
+        const NormalForce nf = normalForce(p, c.depth, rate, m_eff, r_eff, 1.0,
+                                           onset ? onsetDampingScale(c.depth, rate, dt) : 1.0);
         rep[k] = nf.repulsive;
         f_rep_points += nf.repulsive;
         const Vec3 F = c.normal * ((1 - lam) * nf.net());
@@ -375,7 +407,8 @@ void Simulator::contactForces() {
       const Vec3 vrel = pointVelocity(b, at) - pointVelocity(a, at);
       const Vec3 vt = vrel - nn * nn.dot(vrel);
       SpringHistory& h = pair_hist;
-      const Vec3 Ft = tangentialForce(p, f_rep_total, nn, vt, dt, m_eff, pts[deep].depth, r_eff, h.tangential);
+      const Vec3 Ft =
+          tangentialForce(p, f_rep_total, nn, vt, dt, m_eff, pts[deep].depth, r_eff, h.tangential);
       apply(b, Ft, at);
       apply(a, -Ft, at);
       // Rolling resistance, spheres only.
@@ -393,7 +426,8 @@ void Simulator::contactForces() {
         const Vec3 vt = vrel - c.normal * c.normal.dot(vrel);
         SpringHistory& h = state_.history[historyKey(a, b, c.key)];
         h.last_step = step;
-        const Vec3 Ft = tangentialForce(p, rep[k] * scale, c.normal, vt, dt, m_eff, c.depth, r_eff, h.tangential);
+        const Vec3 Ft = tangentialForce(p, rep[k] * scale, c.normal, vt, dt, m_eff, c.depth, r_eff,
+                                        h.tangential);
         apply(b, Ft, c.point);
         apply(a, -Ft, c.point);
       }
@@ -401,8 +435,10 @@ void Simulator::contactForces() {
   }
   // Drop the springs of pairs that separated.
   for (auto it = state_.history.begin(); it != state_.history.end();) {
-    if (it->second.last_step != step) it = state_.history.erase(it);
-    else ++it;
+    if (it->second.last_step != step)
+      it = state_.history.erase(it);
+    else
+      ++it;
   }
   for (size_t i = 0; i < model_.bodies.size(); ++i) {
     state_.f[i] += last_contact_force_[i];
@@ -410,7 +446,9 @@ void Simulator::contactForces() {
     const Body& b = model_.bodies[i];
     if (b.kind == BodyKind::Kinematic) {
       // Power the wall puts into the particles: -(force on wall).v_wall - (torque on wall).w_wall.
-      state_.wall_work += -(last_contact_force_[i].dot(state_.v[i]) + last_contact_torque_[i].dot(state_.w[i])) * dt;
+      state_.wall_work +=
+          -(last_contact_force_[i].dot(state_.v[i]) + last_contact_torque_[i].dot(state_.w[i])) *
+          dt;
     }
   }
 }
@@ -522,7 +560,8 @@ void Simulator::checkGuards() {
     if (!ok) {
       std::ostringstream s;
       s << "blow-up at t = " << state_.time << " s (step " << state_.step << "): body " << i << " ("
-        << model_.shapes[model_.bodies[i].shape].name << ") has a non-finite position, velocity or spin";
+        << model_.shapes[model_.bodies[i].shape].name
+        << ") has a non-finite position, velocity or spin";
       throw BlowUpError(s.str());
     }
   }
@@ -533,8 +572,9 @@ void Simulator::checkGuards() {
     const double budget = energy0_ + state_.wall_work + state_.energy_added;
     // Cohesion is a source: each contact point can release fc dc / 2 + fc^2 / (2 kn).
     const double cohesive = cohesion_energy_per_point_ * static_cast<double>(points_.size());
-    const double allowed = cohesive + opt.energy_guard_slack * (std::abs(energy0_) + std::abs(state_.wall_work) +
-                                                                 state_.energy_added + energy_scale_);
+    const double allowed =
+        cohesive + opt.energy_guard_slack * (std::abs(energy0_) + std::abs(state_.wall_work) +
+                                             state_.energy_added + energy_scale_);
     if (e - budget > allowed) {
       // Name the fastest body.
       int fast = -1;
@@ -543,8 +583,8 @@ void Simulator::checkGuards() {
         if (model_.bodies[i].kind == BodyKind::Dynamic && state_.v[i].norm() > vmax)
           vmax = state_.v[i].norm(), fast = static_cast<int>(i);
       std::ostringstream s;
-      s << "blow-up at t = " << state_.time << " s (step " << state_.step << "): mechanical energy " << e
-        << " J exceeds the energy supplied (" << budget << " J) by " << e - budget
+      s << "blow-up at t = " << state_.time << " s (step " << state_.step << "): mechanical energy "
+        << e << " J exceeds the energy supplied (" << budget << " J) by " << e - budget
         << " J with no source; fastest body " << fast << " at " << vmax
         << " m/s. The time step is too large for the contact stiffness.";
       throw BlowUpError(s.str());

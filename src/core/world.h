@@ -3,6 +3,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "collision/contact.h"
@@ -57,8 +58,8 @@ class Simulator {
   void resetTimes() { times_ = StageTimes{}; }
   void setTiming(bool on) { timing_ = on; }
 
-  double kineticEnergy() const;     // translational + rotational, dynamic bodies (J)
-  double potentialEnergy() const;   // gravity, relative to the origin (J)
+  double kineticEnergy() const;    // translational + rotational, dynamic bodies (J)
+  double potentialEnergy() const;  // gravity, relative to the origin (J)
   // Total normal force on body i from the last step's contacts (N), for tests.
   Vec3 contactForce(int i) const { return last_contact_force_[i]; }
   Vec3 contactTorque(int i) const { return last_contact_torque_[i]; }
@@ -80,7 +81,9 @@ class Simulator {
   std::unique_ptr<CollisionWorld> collision_;
   std::vector<std::pair<int, int>> candidates_;
   std::vector<Vec3> directions_;
-  std::vector<char> has_direction_;
+  // Contact direction of each rounded polyhedron pair in contact last step (a -> b): the
+  // exact manifold is right for any direction, so last step's normal spares a GJK call.
+  std::unordered_map<uint64_t, Vec3> last_normal_, next_normal_;
   std::vector<ContactPair> pairs_;
   std::vector<ContactPoint> points_;
   std::vector<PosedPolyhedron> posed_;
@@ -93,10 +96,10 @@ class Simulator {
   std::vector<double> iyy_;              // 2D: moment of inertia about the y axis (kg m^2)
   StageTimes times_;
   bool timing_ = true;
-  double extra_ = 0;        // cohesion reach (m)
-  double energy0_ = 0;      // mechanical energy at the first step (J)
+  double extra_ = 0;    // cohesion reach (m)
+  double energy0_ = 0;  // mechanical energy at the first step (J)
   bool energy_init_ = false;
-  double energy_scale_ = 0; // sum of m |g| size: the slack unit of the energy guard (J)
+  double energy_scale_ = 0;  // sum of m |g| size: the slack unit of the energy guard (J)
   double cohesion_energy_per_point_ = 0;  // energy a cohesive contact point can release (J)
   int64_t detect_stamp_ = 0;
 };

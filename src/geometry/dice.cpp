@@ -26,7 +26,8 @@ ConvexPolyhedron unitShape(DieKind kind) {
       p = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}};
       break;
     case DieKind::D6:
-      for (int i = 0; i < 8; ++i) p.push_back({i & 1 ? 1.0 : -1.0, i & 2 ? 1.0 : -1.0, i & 4 ? 1.0 : -1.0});
+      for (int i = 0; i < 8; ++i)
+        p.push_back({i & 1 ? 1.0 : -1.0, i & 2 ? 1.0 : -1.0, i & 4 ? 1.0 : -1.0});
       break;
     case DieKind::D8:
       p = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
@@ -45,7 +46,9 @@ ConvexPolyhedron unitShape(DieKind kind) {
   return ConvexPolyhedron::fromPoints(p);
 }
 
-double volumeOf(const ConvexPolyhedron& p) { return polyhedronMoments(p).volume; }
+double volumeOf(const ConvexPolyhedron& p) {
+  return polyhedronMoments(p).volume;
+}
 
 }  // namespace
 
@@ -94,13 +97,14 @@ ConvexPolyhedron roundedDieCore(DieKind kind, double volume, double r) {
   if (kind == DieKind::D10) {
     const double h = kSeedD10ApexHeight / 2 - r;
     if (h <= 0) throw std::invalid_argument("d10 rounding radius exceeds half its apex height");
-    const double rho = bisect([&](double x) { return steinerVolume(trapezohedron(h, x), r) - volume; }, 1e-6 * h,
-                              10 * h);
+    const double rho = bisect(
+        [&](double x) { return steinerVolume(trapezohedron(h, x), r) - volume; }, 1e-6 * h, 10 * h);
     return trapezohedron(h, rho);
   }
   const ConvexPolyhedron u = unitShape(kind);
   const double s0 = std::cbrt(volume / volumeOf(u));
-  const double s = bisect([&](double x) { return steinerVolume(u.scaled(x), r) - volume; }, 1e-9 * s0, s0);
+  const double s =
+      bisect([&](double x) { return steinerVolume(u.scaled(x), r) - volume; }, 1e-9 * s0, s0);
   return u.scaled(s);
 }
 

@@ -12,10 +12,10 @@ enum class DieKind { D4, D6, D8, D10, D20 };
 
 struct DieSpec {
   DieKind kind;
-  const char* name;     // "d4", ...
-  int count;            // dice of this kind in the 322-dice mix
-  double volume;        // (m^3), from the study's table
-  double density;       // (kg/m^3), from the study's table
+  const char* name;  // "d4", ...
+  int count;         // dice of this kind in the 322-dice mix
+  double volume;     // (m^3), from the study's table
+  double density;    // (kg/m^3), from the study's table
 };
 
 // The study's table: d10 90 x 2.73 cm3 at 1.65 g/cm3, d8 31 x 2.57 at 1.56, d4 29 x 1.05 at

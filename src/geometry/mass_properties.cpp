@@ -13,7 +13,8 @@ void addTet(Moments& m, const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 s = a + b + c;
   m.volume += v;
   m.first += v * s / 4.0;
-  m.second += v / 20.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+  m.second +=
+      v / 20.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
 }
 
 // Surface integrals of 1, x, x x^T over a planar polygon (fan triangulation).
@@ -29,7 +30,8 @@ void faceIntegrals(const ConvexPolyhedron& p, const PolyFace& f, double& area, V
     const Vec3 s = a + b + c;
     area += at;
     m1 += at * s / 3.0;
-    m2 += at / 12.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+    m2 +=
+        at / 12.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
   }
 }
 
@@ -74,7 +76,8 @@ Moments polyhedronMoments(const ConvexPolyhedron& p) {
   Moments m;
   for (const PolyFace& f : p.faces()) {
     const Vec3& a = p.verts()[f.verts[0]];
-    for (size_t k = 1; k + 1 < f.verts.size(); ++k) addTet(m, a, p.verts()[f.verts[k]], p.verts()[f.verts[k + 1]]);
+    for (size_t k = 1; k + 1 < f.verts.size(); ++k)
+      addTet(m, a, p.verts()[f.verts[k]], p.verts()[f.verts[k + 1]]);
   }
   return m;
 }
@@ -91,7 +94,8 @@ Moments roundedPolyhedronMoments(const ConvexPolyhedron& core, double r) {
     const Vec3& n = f.normal;
     m.volume += area * r;
     m.first += f1 * r + n * area * r * r / 2;
-    m.second += f2 * r + (f1 * n.transpose() + n * f1.transpose()) * r * r / 2 + n * n.transpose() * area * r * r * r / 3;
+    m.second += f2 * r + (f1 * n.transpose() + n * f1.transpose()) * r * r / 2 +
+                n * n.transpose() * area * r * r * r / 3;
   }
   // Edge wedges: x = p0 + s t + rho (cos phi e1 + sin phi e2).
   const double A = r * r / 2, B = r * r * r / 3, C = r * r * r * r / 4;
@@ -125,7 +129,8 @@ Moments roundedPolyhedronMoments(const ConvexPolyhedron& core, double r) {
     Mat3 w2 = Mat3::Zero();
     const Vec3 n0 = core.faces()[fs[0]].normal;
     for (size_t k = 1; k + 1 < fs.size(); ++k)
-      sphericalTriangle(n0, core.faces()[fs[k]].normal, core.faces()[fs[k + 1]].normal, 6, w0, w1, w2);
+      sphericalTriangle(n0, core.faces()[fs[k]].normal, core.faces()[fs[k + 1]].normal, 6, w0, w1,
+                        w2);
     const Vec3 p = core.verts()[v];
     const double vol = w0 * r * r * r / 3;
     const Vec3 c1 = w1 * r * r * r * r / 4;
@@ -151,8 +156,8 @@ MassProperties massFromMoments(const Moments& m) {
 }
 
 double steinerVolume(const ConvexPolyhedron& core, double r) {
-  return polyhedronMoments(core).volume + core.surfaceArea() * r + core.meanCurvatureIntegral() * r * r +
-         4.0 / 3.0 * kPi * r * r * r;
+  return polyhedronMoments(core).volume + core.surfaceArea() * r +
+         core.meanCurvatureIntegral() * r * r + 4.0 / 3.0 * kPi * r * r * r;
 }
 
 }  // namespace facet

@@ -15,9 +15,9 @@ namespace facet {
 
 // Raw moments of a solid of unit density about the frame origin.
 struct Moments {
-  double volume = 0;            // (m^3)
-  Vec3 first = Vec3::Zero();    // integral of x dV (m^4)
-  Mat3 second = Mat3::Zero();   // integral of x x^T dV (m^5)
+  double volume = 0;           // (m^3)
+  Vec3 first = Vec3::Zero();   // integral of x dV (m^4)
+  Mat3 second = Mat3::Zero();  // integral of x x^T dV (m^5)
   Moments& operator+=(const Moments& o) {
     volume += o.volume;
     first += o.first;
@@ -27,10 +27,10 @@ struct Moments {
 };
 
 struct MassProperties {
-  double volume = 0;                  // (m^3)
-  Vec3 com = Vec3::Zero();            // centre of mass in the input frame (m)
-  Mat3 inertiaPerDensity = Mat3::Zero();  // inertia about the com, input axes (m^5)
-  Mat3 principalAxes = Mat3::Identity();  // columns: principal axes in the input frame (det +1)
+  double volume = 0;                        // (m^3)
+  Vec3 com = Vec3::Zero();                  // centre of mass in the input frame (m)
+  Mat3 inertiaPerDensity = Mat3::Zero();    // inertia about the com, input axes (m^5)
+  Mat3 principalAxes = Mat3::Identity();    // columns: principal axes in the input frame (det +1)
   Vec3 principalPerDensity = Vec3::Zero();  // principal moments, ascending (m^5)
 };
 

@@ -44,7 +44,8 @@ void ConvexPolyhedron::build() {
     }
   }
   std::map<std::pair<int, int>, int> edgeIndex;
-  for (int ei = 0; ei < static_cast<int>(edges_.size()); ++ei) edgeIndex[{edges_[ei].a, edges_[ei].b}] = ei;
+  for (int ei = 0; ei < static_cast<int>(edges_.size()); ++ei)
+    edgeIndex[{edges_[ei].a, edges_[ei].b}] = ei;
   faceEdges_.assign(faces_.size(), {});
   for (size_t fi = 0; fi < faces_.size(); ++fi) {
     const auto& vs = faces_[fi].verts;

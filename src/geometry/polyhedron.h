@@ -9,7 +9,7 @@ namespace facet {
 
 struct PolyFace {
   std::vector<int> verts;  // counter-clockwise seen from outside
-  Vec3 normal;             // outward unit normal
+  Vec3 normal = Vec3::Zero();  // outward unit normal
   double offset = 0;       // normal . x = offset (m)
 };
 
