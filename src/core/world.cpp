@@ -271,7 +271,10 @@ void Simulator::detect() {
     for (size_t k = 0; k < poly.size(); ++k) {
       const size_t before = pairs_.size();
       detectPair(poly[k].first, poly[k].second, &directions_[k]);
-      if (pairs_.size() > before) {  // keep the deepest point's normal for the next step
+      // Keep a direction for every close pair (GJK's, or the deepest point's normal when
+      // in contact), so a pair pays for GJK once, not every step it stays close.
+      next_normal_[historyKey(poly[k].first, poly[k].second, 0)] = directions_[k];
+      if (pairs_.size() > before) {
         const ContactPair& cp = pairs_.back();
         int deep = cp.first;
         for (int i = cp.first; i < cp.first + cp.count; ++i)
