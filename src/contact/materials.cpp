@@ -61,11 +61,8 @@ PairTable::PairTable(const std::vector<Material>& mats,
       } else {
         p.E_eff =
             1.0 / ((1 - a.poisson * a.poisson) / a.youngs + (1 - b.poisson * b.poisson) / b.youngs);
-        const double Ga = a.youngs / (2 * (1 + a.poisson)), Gb = b.youngs / (2 * (1 + b.poisson));
         p.G_eff = 1.0 / (2 * (2 - a.poisson) * (1 + a.poisson) / a.youngs +
                          2 * (2 - b.poisson) * (1 + b.poisson) / b.youngs);
-        (void)Ga;
-        (void)Gb;
       }
       p.e = std::min(a.restitution, b.restitution);
       p.mu = std::min(a.friction, b.friction);

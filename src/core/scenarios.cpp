@@ -62,7 +62,6 @@ void addPlaneBox(Model& m, int material, double hx, double hy) {
 }
 
 int buildDiceHeap(Model& m, uint64_t seed) {
-  (void)seed;
   int wall = m.addMaterial(seedWallMaterial(false));
   addPlaneBox(m, wall, 0.10, 0.10);
   int shape[5], mat[5];
@@ -86,8 +85,7 @@ int buildDiceHeap(Model& m, uint64_t seed) {
   return first;
 }
 
-int buildSphereSlice(Model& m, uint64_t seed) {
-  (void)seed;
+int buildSphereSlice(Model& m, uint64_t) {
   const int wall = m.addMaterial(seedWallMaterial(true));
   addPlaneBox(m, wall, 0.225, 0.0125);
   const int mat = m.addMaterial(seedSphereMaterial());

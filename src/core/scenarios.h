@@ -26,7 +26,8 @@ void addPlaneBox(Model& m, int material, double hx, double hy);
 // 322 mixed rounded dice (the study's counts) on a grid above a 20 x 20 cm box, random
 // orientations from `seed`. Returns the first particle index.
 int buildDiceHeap(Model& m, uint64_t seed);
-// 322 spheres of radius 1 cm in the 45 x 2.5 cm slice (study 1's comparison set).
+// 322 spheres of radius 1 cm in the 45 x 2.5 cm slice (study 1's comparison set); the
+// seed argument is unused (all spheres are alike) and kept for a uniform signature.
 int buildSphereSlice(Model& m, uint64_t seed);
 // Places the particles of buildDiceHeap / buildSphereSlice (grid + random orientation).
 void placeOnGrid(Simulator& sim, int first, double hx, double hy, double spacing, double z0,
