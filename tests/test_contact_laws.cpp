@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "contact/restitution.h"
+#include "core/scenarios.h"
 #include "core/world.h"
 
 using namespace facet;
@@ -51,13 +52,12 @@ Impact impact(const Material& mat, bool wall, double v0, double dt) {
   return r;
 }
 
+// The seed's gum-ball spheres (1340 kg/m^3, kn = 5e4 N/m) with restitution e, no friction.
 Material linearMaterial(double e) {
-  Material m;
-  m.name = "m";
-  m.density = 1340;
-  m.kn = 5e4;
+  Material m = seedSphereMaterial();
   m.restitution = e;
   m.friction = 0;
+  m.rolling = 0;
   return m;
 }
 

@@ -47,12 +47,13 @@ TEST_CASE("torque-free asymmetric top conserves L exactly and energy without dri
     sim.setAngularVelocity(b.body, Vec3(3.0, 40.0, 7.0));  // rad/s
     const Vec3 L0 = sim.state().L[b.body];
     const double E0 = sim.kineticEnergy();
-    double maxErr = 0, errLate = 0;
+    double maxErr = 0, errFirstHalf = 0, errSecondHalf = 0;
     for (int k = 0; k < 100000; ++k) {
       sim.step();
       const double err = std::abs(sim.kineticEnergy() - E0) / E0;
       maxErr = std::max(maxErr, err);
-      if (k >= 90000) errLate = std::max(errLate, err);
+      double& half = k < 50000 ? errFirstHalf : errSecondHalf;
+      half = std::max(half, err);
     }
     const Vec3 L1 = sim.state().L[b.body];
     INFO("dt " << dt << ": max |dE|/E " << maxErr << ", |dL|/|L| " << (L1 - L0).norm() / L0.norm());
@@ -63,8 +64,8 @@ TEST_CASE("torque-free asymmetric top conserves L exactly and energy without dri
     const Vec3 Lw = R * b.model.bodies[b.body].inertia.asDiagonal() * R.transpose() * w;
     CHECK((Lw - L0).norm() / L0.norm() < 1e-10);
     CHECK(maxErr < 2e-3);
-    CHECK(errLate <=
-          maxErr);  // bounded: the error late in the run is no larger than the worst seen
+    // No drift: the second half of the run is no worse than the first (bounded oscillation).
+    CHECK(errSecondHalf < 1.5 * errFirstHalf);
     if (prev_err > 0) CHECK(maxErr < 0.35 * prev_err);  // second order: halving dt cuts it by ~4
     prev_err = maxErr;
   }

@@ -163,9 +163,8 @@ TEST_CASE("rounded dice pairs: exact manifold equals the brute-force reference",
           auto ref = reference(A, B);
           // Cores that intersect (exact separating-axis test) count as too deep.
           std::vector<ContactPoint> sat;
-          const PosedPolyhedron As = A, Bs = B;
           const double d =
-              sharpPairContacts(As, Bs, sat) > 0 ? 1.0 : (ref.empty() ? -1.0 : maxDepth(ref));
+              sharpPairContacts(A, B, sat) > 0 ? 1.0 : (ref.empty() ? -1.0 : maxDepth(ref));
           (d > target ? lo : hi) = s;
         }
         posePolyhedron(cb, w.model.shapes[1].radius, qb, dir * hi + lateral, B);

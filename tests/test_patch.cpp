@@ -19,28 +19,24 @@ struct Cubes {
   }
 };
 
-// Total elastic normal force (per kn) of the per-point law and of the patch law.
-void forces(const PosedPolyhedron& A, const PosedPolyhedron* B, const Vec3& m, double c,
-            double& points, double& patch, double& blended) {
+// Elastic normal force (per kn) of a polyhedron on the wall {m . x <= c}, with the patch law
+// blended into the per-point law by face tilt, as the simulator does.
+double blendedWallForce(const PosedPolyhedron& A, const Vec3& m, double c) {
   std::vector<ContactPoint> pts;
-  if (B)
-    roundedPairContacts(A, *B, Vec3::UnitZ() * -1, 0.0, pts);
-  else
-    planeContacts(A, m, c, 0.0, pts);
-  points = 0;
+  planeContacts(A, m, c, 0.0, pts);
+  double points = 0;
   int deep = 0;
   for (size_t k = 0; k < pts.size(); ++k) {
     points += std::max(0.0, pts[k].depth);
     if (pts[k].depth > pts[deep].depth) deep = static_cast<int>(k);
   }
   Patch p;
-  patch = 0;
-  double w = 0;
-  if (!pts.empty() && facePatch(A, B, m, c, pts[deep].normal, 0.02, 0.05, p)) {
+  double patch = 0, w = 0;
+  if (!pts.empty() && facePatch(A, nullptr, m, c, pts[deep].normal, 0.02, 0.05, p)) {
     patch = p.corners * p.mean_depth;
     w = p.weight;
   }
-  blended = w * patch + (1 - w) * points;
+  return w * patch + (1 - w) * points;
 }
 
 }  // namespace
@@ -56,15 +52,13 @@ TEST_CASE("patch law: yaw between two faces does not change the stiffness; the s
     posePolyhedron(c.s.core, c.s.radius, Quat(Eigen::AngleAxisd(deg * kPi / 180, Vec3::UnitZ())),
                    Vec3(0, 0, 2 * h - delta), B);
     posePolyhedron(c.s.core, c.s.radius, Quat::Identity(), Vec3::Zero(), A);
-    double pts, patch, blended;
     std::vector<ContactPoint> v;
     roundedPairContacts(A, B, Vec3::UnitZ(), 0.0, v);
-    pts = 0;
+    double pts = 0;
     for (const auto& p : v) pts += p.depth;
     Patch pa;
     REQUIRE(facePatch(A, &B, Vec3::Zero(), 0, Vec3::UnitZ(), 0.02, 0.05, pa));
-    patch = pa.corners * pa.mean_depth;
-    (void)blended;
+    const double patch = pa.corners * pa.mean_depth;
     CHECK(std::abs(patch - 4 * delta) < 1e-12);
     lo = std::min(lo, pts), hi = std::max(hi, pts);
   }
@@ -111,8 +105,7 @@ TEST_CASE("patch law: a face tilting off a wall hands over to the point law cont
     for (const Vec3& v : c.s.core.verts()) zmin = std::min(zmin, (q * v).z());
     PosedPolyhedron A;
     posePolyhedron(c.s.core, c.s.radius, q, Vec3(0, 0, -zmin + c.s.radius - delta), A);
-    double pts, patch, blended;
-    forces(A, nullptr, Vec3::UnitZ(), 0.0, pts, patch, blended);
+    const double blended = blendedWallForce(A, Vec3::UnitZ(), 0.0);
     if (prev > 0) jump = std::max(jump, std::abs(blended - prev) / prev);
     prev = blended;
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "contact/restitution.h"
 #include "geometry/mass_properties.h"

@@ -76,7 +76,7 @@ Simulator::Simulator(const Model& model) : model_(model) {
       size_[i] = s.thin ? 1e300 : s.core.inradius() + s.radius;
     else
       size_[i] = 1e300;
-    if (s.type == ShapeType::Plane && b.removed_at > 0) planes_.push_back(static_cast<int>(i));
+    if (s.type == ShapeType::Plane) planes_.push_back(static_cast<int>(i));  // gates: see detect()
   }
   collision_ = std::make_unique<CollisionWorld>(model, extra_);
 }

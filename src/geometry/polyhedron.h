@@ -8,9 +8,9 @@
 namespace facet {
 
 struct PolyFace {
-  std::vector<int> verts;  // counter-clockwise seen from outside
+  std::vector<int> verts;      // counter-clockwise seen from outside
   Vec3 normal = Vec3::Zero();  // outward unit normal
-  double offset = 0;       // normal . x = offset (m)
+  double offset = 0;           // normal . x = offset (m)
 };
 
 struct PolyEdge {
