@@ -16,6 +16,7 @@ find_package(PkgConfig REQUIRED)
 # bullet-float64.pc gives the double-precision libraries and -DBT_USE_DOUBLE_PRECISION;
 # CMake's own FindBullet would silently pick the float build.
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 set(FACET_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
@@ -36,12 +37,14 @@ add_library(facet_core STATIC
   src/core/model.cpp
   src/core/world.cpp
   src/core/scenarios.cpp
+  src/shapes/mesh_io.cpp
+  src/shapes/library.cpp
 )
 target_include_directories(facet_core PUBLIC src)
-target_link_libraries(facet_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::BULLET)
+target_link_libraries(facet_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::BULLET PkgConfig::ASSIMP)
 target_compile_options(facet_core PRIVATE ${FACET_WARNINGS})
 
-add_executable(facet src/cli/main.cpp src/cli/bench.cpp)
+add_executable(facet src/cli/main.cpp src/cli/bench.cpp src/cli/shapes_cmd.cpp)
 target_link_libraries(facet PRIVATE facet_core)
 target_compile_options(facet PRIVATE ${FACET_WARNINGS})
 
@@ -55,6 +58,20 @@ if(FACET_BUILD_TESTS)
   )
   target_link_libraries(facet_tests PRIVATE facet_core Catch2::Catch2 PkgConfig::BULLET)
   target_compile_options(facet_tests PRIVATE ${FACET_WARNINGS})
+  # Tests read the checked-in shape library and write scratch files under the build tree.
+  target_compile_definitions(facet_tests PRIVATE FACET_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                             FACET_SCRATCH_DIR="${CMAKE_BINARY_DIR}/test-scratch")
   include(Catch)
   catch_discover_tests(facet_tests)
+
+  # The command line: printed numbers checked against the study's table (d10: 2.73 cm3 at
+  # 1.65 g/cm3 = 4.5045 g) and an error that names the file.
+  add_test(NAME cli_info_rounded_d10_volume_and_mass
+           COMMAND facet info ${CMAKE_SOURCE_DIR}/shapes/d10_rounded.obj --density 1650)
+  set_tests_properties(cli_info_rounded_d10_volume_and_mass PROPERTIES
+    PASS_REGULAR_EXPRESSION "rounding radius 0.001 m.*volume: 2.73e-06 m.3.*mass: 0.0045045 kg")
+  add_test(NAME cli_info_names_a_missing_file
+           COMMAND facet info no_such_die.stl)
+  set_tests_properties(cli_info_names_a_missing_file PROPERTIES
+    PASS_REGULAR_EXPRESSION "error: no_such_die.stl: no such file")
 endif()

@@ -149,3 +149,17 @@ TEST_CASE("a shape's body frame is principal and centred", "[geometry]") {
   const Mat3 off = mp.inertiaPerDensity - Mat3(mp.inertiaPerDensity.diagonal().asDiagonal());
   CHECK(off.norm() < 1e-12 * mp.inertiaPerDensity.norm());
 }
+
+TEST_CASE("a sphere: a point-sized core swept by r has the sphere's volume and inertia",
+          "[geometry]") {
+  // The vertex sectors of the rounded decomposition must tile the whole sphere.
+  const double r = 0.01;
+  for (DieKind kind : {DieKind::D4, DieKind::D10, DieKind::D20}) {
+    const MassProperties mp = massFromMoments(
+        roundedPolyhedronMoments(sharpDie(kind, 1e-6).scaled(1e-7), r));  // core ~1e-9 m
+    const double V = 4.0 / 3.0 * kPi * r * r * r;
+    CHECK_THAT(mp.volume, WithinRel(V, 1e-6));
+    for (int k = 0; k < 3; ++k)
+      CHECK_THAT(mp.principalPerDensity[k], WithinRel(0.4 * V * r * r, 1e-6));
+  }
+}

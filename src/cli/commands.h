@@ -1,6 +1,12 @@
 #pragma once
+#include <string>
 
 namespace facet::cli {
 int bench(int argc, char** argv);
 int demo(int argc, char** argv);
+int shapes(int argc, char** argv);
+int info(int argc, char** argv);
+
+// Parses a whole number text for `option`; the error names the option, the text and `expected`.
+double parseNumber(const std::string& option, const std::string& text, const char* expected);
 }  // namespace facet::cli

@@ -13,7 +13,11 @@ void usage(std::ostream& o) {
        "  facet bench heap      time per step of a settled heap of 322 mixed rounded dice, by "
        "stage\n"
        "  facet bench spheres   the same for 322 spheres in the 45 x 2.5 cm slice at dt = 1e-5 s\n"
-       "  facet demo [--out DIR] drop dice into a box and write their trajectory (CSV)\n";
+       "  facet demo [--out DIR] drop dice into a box and write their trajectory (CSV)\n"
+       "  facet shapes [--out DIR]  regenerate the shape library (default shapes/)\n"
+       "  facet info FILE|sphere|disc [--scale S] [--rounding R] [--volume V | --edge L |\n"
+       "             --diameter D | --size-scale F] [--thickness T] [--density RHO]\n"
+       "                        a shape's volume, mass, principal moments and size (SI units)\n";
 }
 
 }  // namespace
@@ -27,6 +31,8 @@ int main(int argc, char** argv) {
   try {
     if (cmd == "bench") return facet::cli::bench(argc - 2, argv + 2);
     if (cmd == "demo") return facet::cli::demo(argc - 2, argv + 2);
+    if (cmd == "shapes") return facet::cli::shapes(argc - 2, argv + 2);
+    if (cmd == "info") return facet::cli::info(argc - 2, argv + 2);
   } catch (const std::exception& e) {
     std::cerr << "facet " << cmd << ": error: " << e.what() << "\n";
     return 1;

@@ -24,6 +24,18 @@ Shape makeSphere(double radius, const std::string& name) {
   return s;
 }
 
+Shape makeDisc(double radius, double thickness, const std::string& name) {
+  if (!(radius > 0)) throw ModelError("disc '" + name + "': radius must be > 0 m");
+  if (!(thickness > 0)) throw ModelError("disc '" + name + "': thickness must be > 0 m");
+  Shape s = makeSphere(radius, name);
+  s.disc = true;
+  s.volume = kPi * radius * radius * thickness;
+  const double r2 = radius * radius, t2 = thickness * thickness;
+  const double across = s.volume * (3 * r2 + t2) / 12;  // about x and z
+  s.inertia_per_density = Vec3(across, s.volume * r2 / 2, across);
+  return s;
+}
+
 Shape makePolyhedron(const ConvexPolyhedron& core, double rounding, const std::string& name,
                      Mat3* to_body_R, Vec3* to_body_c) {
   if (rounding < 0) throw ModelError("shape '" + name + "': rounding radius must be >= 0 m");
@@ -148,6 +160,8 @@ void Model::finalize(double impact_speed) {
   std::set<Kind> kinds;
   for (const Body& b : bodies) {
     const Shape& s = shapes[b.shape];
+    if (s.disc && !options.two_d)
+      throw ModelError("shape '" + s.name + "' is a disc, which only a 2D scene can use");
     Kind k{b.shape, b.material, 0, 0, 1, b.kind != BodyKind::Dynamic};
     if (!k.wall) {
       const double imin = b.inertia.minCoeff();

@@ -26,11 +26,15 @@ struct Shape {
   double volume = 0;           // (m^3)
   Vec3 inertia_per_density = Vec3::Zero();  // principal moments / density (m^5)
   bool thin = false;  // a flat polygon (triangle-mesh wall piece); both sides solid
+  bool disc = false;  // a Sphere-type disc (2D only): contacts of a circle, a cylinder's inertia
 };
 
 // Shapes in their body frame. Sphere and rounded/sharp polyhedra are centred on their
 // centre of mass with principal axes; polyhedra passed here are re-centred and rotated.
 Shape makeSphere(double radius, const std::string& name = "sphere");
+// A disc for 2D scenes: a cylinder of the given thickness with its axis along y (the 2D
+// mode's rotation axis); it touches others as the circle of `radius` in the x-z plane.
+Shape makeDisc(double radius, double thickness, const std::string& name = "disc");
 // `core` in any frame; the shape's body frame is its principal frame. `to_body` receives the
 // rotation R and offset c with x_body = R^T (x_input - c).
 Shape makePolyhedron(const ConvexPolyhedron& core, double rounding, const std::string& name,

@@ -101,8 +101,8 @@ HullResult convexHull(const std::vector<Vec3>& pts, double rel_tol) {
     groups.push_back({static_cast<int>(a)});
     for (size_t b = a + 1; b < alive.size(); ++b) {
       if (group[b] >= 0) continue;
-      bool coplanar =
-          alive[a].n.dot(alive[b].n) > 1 - 1e-9 && std::abs(alive[a].d - alive[b].d) < eps;
+      bool coplanar = alive[a].n.dot(alive[b].n) > 1 - std::max(1e-9, rel_tol) &&
+                      std::abs(alive[a].d - alive[b].d) < eps;
       if (coplanar) {
         group[b] = group[a];
         groups.back().push_back(static_cast<int>(b));

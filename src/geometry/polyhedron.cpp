@@ -8,8 +8,8 @@
 
 namespace facet {
 
-ConvexPolyhedron ConvexPolyhedron::fromPoints(const std::vector<Vec3>& points) {
-  HullResult h = convexHull(points);
+ConvexPolyhedron ConvexPolyhedron::fromPoints(const std::vector<Vec3>& points, double rel_tol) {
+  HullResult h = convexHull(points, rel_tol);
   ConvexPolyhedron p;
   p.verts_ = h.verts;
   for (const HullFace& f : h.faces) p.faces_.push_back({f.verts, f.normal, f.offset});

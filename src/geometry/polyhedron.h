@@ -21,8 +21,9 @@ struct PolyEdge {
 class ConvexPolyhedron {
  public:
   ConvexPolyhedron() = default;
-  // Builds the hull of `points` (coplanar triangles merged). Throws HullError when degenerate.
-  static ConvexPolyhedron fromPoints(const std::vector<Vec3>& points);
+  // Builds the hull of `points`, merging triangles coplanar within rel_tol of the set's size
+  // (read meshes carry 6- or 7-digit coordinates). Throws HullError when degenerate.
+  static ConvexPolyhedron fromPoints(const std::vector<Vec3>& points, double rel_tol = 1e-9);
 
   const std::vector<Vec3>& verts() const { return verts_; }
   const std::vector<PolyFace>& faces() const { return faces_; }

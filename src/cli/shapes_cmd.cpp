@@ -1,0 +1,129 @@
+// `facet shapes` (regenerate the shape library) and `facet info` (a shape's numbers).
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+
+#include "cli/commands.h"
+#include "core/model.h"
+#include "geometry/mass_properties.h"
+#include "shapes/library.h"
+
+namespace facet::cli {
+
+double parseNumber(const std::string& option, const std::string& text, const char* expected) {
+  std::size_t used = 0;
+  double x = 0;
+  try {
+    x = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || !std::isfinite(x))
+    throw std::runtime_error(option + " '" + text + "': expected " + expected);
+  return x;
+}
+
+int shapes(int argc, char** argv) {
+  std::string dir = "shapes";
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--out" && i + 1 < argc)
+      dir = argv[++i];
+    else
+      throw std::runtime_error("unknown option '" + a + "' (expected --out DIR)");
+  }
+  writeShapeLibrary(dir);
+  std::printf("wrote %zu shapes and README.md into %s/\n", shapeLibrary().size(), dir.c_str());
+  return 0;
+}
+
+int info(int argc, char** argv) {
+  if (argc < 1)
+    throw std::runtime_error(
+        "usage: facet info FILE|sphere|disc [--scale S] [--rounding R_m] [--volume V_m3 | "
+        "--edge L_m | --diameter D_m | --size-scale F] [--thickness T_m] [--density RHO_kg_m3]");
+  ShapeSource src;
+  src.file = argv[0];
+  double density = 1000, thickness = -1;
+  int sizes = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* expected) {
+      if (i + 1 >= argc) throw std::runtime_error(a + " needs a value: " + expected);
+      return parseNumber(a, argv[++i], expected);
+    };
+    if (a == "--scale")
+      src.unit_scale = value("file units to metres, > 0");
+    else if (a == "--rounding")
+      src.rounding = value("a rounding radius in m, >= 0");
+    else if (a == "--density")
+      density = value("a density in kg/m^3, > 0");
+    else if (a == "--thickness")
+      thickness = value("a disc thickness in m, > 0");
+    else if (a == "--volume")
+      src.size = {SizeBy::Volume, value("a volume in m^3")}, ++sizes;
+    else if (a == "--edge")
+      src.size = {SizeBy::EdgeLength, value("an edge length in m")}, ++sizes;
+    else if (a == "--diameter")
+      src.size = {SizeBy::EquivalentDiameter, value("a diameter in m")}, ++sizes;
+    else if (a == "--size-scale")
+      src.size = {SizeBy::Scale, value("a scale factor")}, ++sizes;
+    else
+      throw std::runtime_error("unknown option '" + a + "'");
+  }
+  if (sizes > 1) throw std::runtime_error("give one of --volume, --edge, --diameter, --size-scale");
+  if (!(density > 0)) throw std::runtime_error("--density must be > 0 kg/m^3");
+
+  Shape s;
+  if (src.file == "sphere" || src.file == "disc") {
+    if (src.size.by != SizeBy::EquivalentDiameter)
+      throw std::runtime_error(src.file + " needs --diameter D_m");
+    const double R = src.size.value / 2;
+    if (src.file == "sphere") {
+      s = makeSphere(R, "sphere");
+    } else {
+      if (!(thickness > 0)) throw std::runtime_error("disc needs --thickness T_m (> 0)");
+      s = makeDisc(R, thickness, "disc");
+    }
+    std::printf("shape: analytic %s, diameter %g m%s\n", src.file.c_str(), 2 * R,
+                src.file == "disc" ? " (2D mode only; axis along y)" : "");
+  } else {
+    const LoadedParticle p = loadParticle(src);
+    s = makePolyhedron(p.form.core, p.form.rounding, src.file);
+    std::printf("shape: %s%s\n", src.file.c_str(),
+                p.from_core_file ? " (core of a rounded shape)" : "");
+    std::printf(
+        "  mesh: %d vertices read, %d after welding, %d triangles; volume %.6g m^3, "
+        "hull %.6g m^3 (file units x %g)\n",
+        p.file_vertices, p.welded_vertices, p.triangles, p.mesh_volume, p.hull_volume,
+        src.unit_scale);
+    for (const std::string& w : p.warnings) std::printf("  warning: %s\n", w.c_str());
+    int kinds[9] = {0};
+    for (const PolyFace& f : s.core.faces()) ++kinds[std::min<std::size_t>(f.verts.size(), 8)];
+    std::printf("  core: %zu vertices, %zu edges, %zu faces (", s.core.verts().size(),
+                s.core.edges().size(), s.core.faces().size());
+    const char* sep = "";
+    for (int k = 3; k <= 8; ++k)
+      if (kinds[k])
+        std::printf("%s%d with %d%s corners", sep, kinds[k], k, k == 8 ? "+" : ""), sep = ", ";
+    std::printf("); edges %.6g to %.6g m\n", shortestEdge(s.core), longestEdge(s.core));
+    if (s.radius > 0)
+      std::printf("  rounded: core volume %.6g m^3, rounding radius %g m\n",
+                  polyhedronMoments(s.core).volume, s.radius);
+    else
+      std::printf("  sharp (no rounding)\n");
+  }
+  const double m = density * s.volume;
+  const Vec3 I = density * s.inertia_per_density;
+  std::printf("volume: %.6g m^3 (equivalent-sphere diameter %.6g m)\n", s.volume,
+              std::cbrt(6 * s.volume / kPi));
+  std::printf("mass: %.6g kg at density %g kg/m^3\n", m, density);
+  std::printf("principal moments of inertia: %.6g %.6g %.6g kg m^2 (about the centre of mass)\n",
+              I.x(), I.y(), I.z());
+  std::printf("bounding radius: %.6g m (about the centre of mass)\n", s.bounding_radius);
+  return 0;
+}
+
+}  // namespace facet::cli
