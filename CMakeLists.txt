@@ -17,6 +17,7 @@ find_package(PkgConfig REQUIRED)
 # CMake's own FindBullet would silently pick the float build.
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 set(FACET_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
@@ -39,12 +40,16 @@ add_library(facet_core STATIC
   src/core/scenarios.cpp
   src/shapes/mesh_io.cpp
   src/shapes/library.cpp
+  src/scene/scene.cpp
+  src/scene/snapshot.cpp
+  src/scene/runner.cpp
+  src/scene/measure.cpp
 )
 target_include_directories(facet_core PUBLIC src)
-target_link_libraries(facet_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::BULLET PkgConfig::ASSIMP)
+target_link_libraries(facet_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::BULLET PkgConfig::ASSIMP PkgConfig::TOMLPP)
 target_compile_options(facet_core PRIVATE ${FACET_WARNINGS})
 
-add_executable(facet src/cli/main.cpp src/cli/bench.cpp src/cli/shapes_cmd.cpp)
+add_executable(facet src/cli/main.cpp src/cli/bench.cpp src/cli/shapes_cmd.cpp src/cli/run_cmd.cpp)
 target_link_libraries(facet PRIVATE facet_core)
 target_compile_options(facet PRIVATE ${FACET_WARNINGS})
 
@@ -72,6 +77,13 @@ if(FACET_BUILD_TESTS)
     PASS_REGULAR_EXPRESSION "rounding radius 0.001 m.*volume: 2.73e-06 m.3.*mass: 0.0045045 kg")
   add_test(NAME cli_info_names_a_missing_file
            COMMAND facet info no_such_die.stl)
+  # Every scene in scenes/ must stay valid.
+  file(GLOB FACET_SCENES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenes/*.toml)
+  foreach(scene ${FACET_SCENES})
+    get_filename_component(name ${scene} NAME_WE)
+    add_test(NAME cli_check_scene_${name} COMMAND facet check ${scene})
+    set_tests_properties(cli_check_scene_${name} PROPERTIES PASS_REGULAR_EXPRESSION "is valid")
+  endforeach()
   set_tests_properties(cli_info_names_a_missing_file PROPERTIES
     PASS_REGULAR_EXPRESSION "error: no_such_die.stl: no such file")
 endif()

@@ -3,13 +3,16 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <iostream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "cli/commands.h"
 #include "core/scenarios.h"
 #include "core/world.h"
+#include "scene/runner.h"
 
 namespace facet::cli {
 namespace {
@@ -31,12 +34,84 @@ void report(const char* what, const Simulator& sim, int contacts) {
 
 }  // namespace
 
+// The full 60-degree slice-hopper scene of 322 dice (fill, settle, discharge), and the same
+// rig with the study's 322 spheres as the baseline measured in the same run.
+int benchHopper(int argc, char** argv) {
+  std::string dice = "scenes/slice_hopper_60_dice.toml",
+              spheres = "scenes/slice_hopper_60_spheres.toml";
+  std::vector<std::string> sets, baseSets;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--scene" && i + 1 < argc)
+      dice = argv[++i];
+    else if (a == "--baseline" && i + 1 < argc)
+      spheres = argv[++i];
+    else if (a == "--set" && i + 1 < argc)
+      sets.push_back(argv[++i]);
+    else if (a == "--baseline-set" && i + 1 < argc)
+      baseSets.push_back(argv[++i]);
+    else
+      throw std::runtime_error(
+          "unknown option '" + a +
+          "' (expected --scene FILE, --baseline FILE, --set KEY=VALUE, --baseline-set KEY=VALUE)");
+  }
+  for (const std::string& f : {dice, spheres})
+    if (!std::ifstream(f))
+      throw std::runtime_error(f +
+                               ": no such scene file (run from the repository's top folder, or "
+                               "give --scene and --baseline)");
+  struct Figures {
+    RunResult r;
+    double dt, spc;
+    std::size_t particles;
+  };
+  auto measure = [&](const std::string& file, const std::vector<std::string>& with) {
+    const Scene sc = loadScene(file, with);
+    BuiltScene b;
+    buildScene(sc, b);
+    std::fprintf(stderr, "running %s (%zu particles)...\n", file.c_str(), b.particles.size());
+    RunOptions o;
+    o.log = nullptr;
+    Figures f{runScene(sc, b, o), b.model.options.dt, b.model.stability().steps_per_contact,
+              b.particles.size()};
+    if (f.r.status != "complete" && f.r.status != "blocked")
+      throw std::runtime_error(file + ": " + f.r.status + ": " + f.r.message);
+    return f;
+  };
+  const Figures d = measure(dice, sets), s = measure(spheres, baseSets);
+  auto print = [](const char* what, const Figures& f) {
+    std::printf("%zu %s: dt = %.3g s, %.0f steps per contact, %s\n", f.particles, what, f.dt, f.spc,
+                f.r.message.c_str());
+    std::printf("  %-10s %9s %10s %10s %12s\n", "stage", "steps", "sim (s)", "wall (s)", "steps/s");
+    long steps = 0;
+    double wall = 0, sim = 0;
+    for (const StageStat& st : f.r.stages) {
+      std::printf("  %-10s %9ld %10.4f %10.2f %12.0f\n", st.name.c_str(), st.steps, st.sim_time,
+                  st.wall_time, st.steps > 0 ? st.steps / st.wall_time : 0.0);
+      steps += st.steps, wall += st.wall_time, sim += st.sim_time;
+    }
+    std::printf("  %-10s %9ld %10.4f %10.2f %12.0f\n", "whole", steps, sim, wall, steps / wall);
+  };
+  print("rounded dice (the study's mix)", d);
+  print("spheres (the baseline)", s);
+  auto rate = [](const Figures& f, const char* stage) {
+    for (const StageStat& st : f.r.stages)
+      if (st.name == stage) return st.steps / st.wall_time;
+    return 0.0;
+  };
+  std::printf("ratio of sphere to dice steps/s: whole run %.2f, discharge %.2f\n",
+              (s.r.steps / s.r.wall_time) / (d.r.steps / d.r.wall_time),
+              rate(s, "discharge") / rate(d, "discharge"));
+  return 0;
+}
+
 int bench(int argc, char** argv) {
   if (argc < 1) {
-    std::cerr << "facet bench: expected 'heap' or 'spheres'\n";
+    std::cerr << "facet bench: expected 'heap', 'spheres' or 'hopper'\n";
     return 2;
   }
   const std::string which = argv[0];
+  if (which == "hopper") return benchHopper(argc - 1, argv + 1);
   const int measure = 2000;
   Model model;
   int first = 0;
@@ -77,100 +152,4 @@ int bench(int argc, char** argv) {
   report(which.c_str(), sim, static_cast<int>(sim.contactPoints().size()));
   return 0;
 }
-
-namespace {
-
-// Writes `text` to `path` through a temporary file and a rename: complete or absent.
-void writeAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".partial";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::runtime_error("cannot write '" + tmp + "'");
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("writing '" + path + "' failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error("cannot rename to '" + path + "'");
-}
-
-}  // namespace
-
-int demo(int argc, char** argv) {
-  std::string out = "out/demo";
-  int count = 120;
-  double duration = 0.6;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* what) {
-      if (i + 1 >= argc) throw std::runtime_error(std::string("option ") + a + " needs " + what);
-      return std::string(argv[++i]);
-    };
-    if (a == "--out")
-      out = value("a directory");
-    else if (a == "--dice")
-      count = std::stoi(value("a number of dice"));
-    else if (a == "--time")
-      duration = std::stod(value("a simulated time in s"));
-    else
-      throw std::runtime_error("unknown option '" + a +
-                               "' (expected --out DIR, --dice N, --time S)");
-  }
-  if (count < 1 || count > 322)
-    throw std::runtime_error("--dice " + std::to_string(count) + ": expected 1 to 322");
-  if (!(duration > 0)) throw std::runtime_error("--time: expected a positive time in s");
-  if (std::system(("mkdir -p '" + out + "'").c_str()) != 0)
-    throw std::runtime_error("cannot create '" + out + "'");
-  Model model;
-  const int first = buildDiceHeap(model, 3);
-  model.bodies.resize(first + count);
-  model.finalize();
-  for (const auto& w : model.stability().warnings) std::cerr << "warning: " << w << "\n";
-  Simulator sim(model);
-  placeOnGrid(sim, first, 0.10, 0.10, 0.027, 0.002, 5);
-  std::printf("facet demo: %d rounded dice (the study's mix) dropped into a 20 x 20 cm box\n",
-              count);
-  std::printf("  dt = %g s, critical dt %.3g s, %.0f steps per contact; %g s of simulated time\n",
-              model.options.dt, model.stability().dt_critical, model.stability().steps_per_contact,
-              duration);
-  std::string csv = "time_s,body,shape,x_m,y_m,z_m,qw,qx,qy,qz,speed_m_per_s\n";
-  const auto t0 = std::chrono::steady_clock::now();
-  const int every =
-      static_cast<int>(std::lround(0.01 / model.options.dt));  // 100 frames per second
-  const long steps = std::lround(duration / model.options.dt);
-  char line[256];
-  for (long k = 0; k <= steps; ++k) {
-    if (k % every == 0) {
-      const State& st = sim.state();
-      for (size_t i = first; i < model.bodies.size(); ++i) {
-        std::snprintf(line, sizeof line, "%.4f,%zu,%s,%.6e,%.6e,%.6e,%.9f,%.9f,%.9f,%.9f,%.4e\n",
-                      st.time, i, model.shapes[model.bodies[i].shape].name.c_str(), st.x[i].x(),
-                      st.x[i].y(), st.x[i].z(), st.q[i].w(), st.q[i].x(), st.q[i].y(), st.q[i].z(),
-                      st.v[i].norm());
-        csv += line;
-      }
-      const double wall =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const double done = static_cast<double>(k) / steps;
-      std::fprintf(stderr, "\r  t = %.3f s of %.3f s, %.0f steps/s, about %.0f s left   ",
-                   sim.state().time, duration, k / std::max(wall, 1e-9),
-                   done > 0 ? wall * (1 - done) / done : 0.0);
-    }
-    if (k < steps) sim.step();
-  }
-  std::fprintf(stderr, "\n");
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  writeAtomically(out + "/trajectory.csv", csv);
-  std::snprintf(
-      line, sizeof line,
-      "{\n  \"dice\": %d,\n  \"simulated_time_s\": %.6g,\n  \"steps\": %ld,\n  \"dt_s\": %g,\n"
-      "  \"wall_time_s\": %.3f,\n  \"kinetic_energy_J\": %.6e,\n  \"contact_points\": %zu\n}\n",
-      count, sim.state().time, steps, model.options.dt, wall, sim.kineticEnergy(),
-      sim.contactPoints().size());
-  writeAtomically(out + "/summary.json", line);
-  std::printf("wrote %s/trajectory.csv (poses at 100 frames/s) and %s/summary.json in %.1f s\n",
-              out.c_str(), out.c_str(), wall);
-  return 0;
-}
-
 }  // namespace facet::cli

@@ -3,9 +3,10 @@
 
 namespace facet::cli {
 int bench(int argc, char** argv);
-int demo(int argc, char** argv);
 int shapes(int argc, char** argv);
 int info(int argc, char** argv);
+int run(int argc, char** argv);
+int check(int argc, char** argv);
 
 // Parses a whole number text for `option`; the error names the option, the text and `expected`.
 double parseNumber(const std::string& option, const std::string& text, const char* expected);

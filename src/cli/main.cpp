@@ -13,7 +13,12 @@ void usage(std::ostream& o) {
        "  facet bench heap      time per step of a settled heap of 322 mixed rounded dice, by "
        "stage\n"
        "  facet bench spheres   the same for 322 spheres in the 45 x 2.5 cm slice at dt = 1e-5 s\n"
-       "  facet demo [--out DIR] drop dice into a box and write their trajectory (CSV)\n"
+       "  facet bench hopper    the full 60-degree slice hopper of 322 dice, by stage, against "
+       "the\n"
+       "                        same rig with 322 spheres (--set / --baseline-set KEY=VALUE)\n"
+       "  facet run SCENE.toml [--out DIR] [--set key=value ...] [--from SNAPSHOT] [--quiet]\n"
+       "                        run a scene's stages; outputs in DIR (default out/<scene name>)\n"
+       "  facet check SCENE.toml [--set key=value ...]  validate a scene, print what it would do\n"
        "  facet shapes [--out DIR]  regenerate the shape library (default shapes/)\n"
        "  facet info FILE|sphere|disc [--scale S] [--rounding R] [--volume V | --edge L |\n"
        "             --diameter D | --size-scale F] [--thickness T] [--density RHO]\n"
@@ -30,7 +35,8 @@ int main(int argc, char** argv) {
   const std::string cmd = argv[1];
   try {
     if (cmd == "bench") return facet::cli::bench(argc - 2, argv + 2);
-    if (cmd == "demo") return facet::cli::demo(argc - 2, argv + 2);
+    if (cmd == "run") return facet::cli::run(argc - 2, argv + 2);
+    if (cmd == "check") return facet::cli::check(argc - 2, argv + 2);
     if (cmd == "shapes") return facet::cli::shapes(argc - 2, argv + 2);
     if (cmd == "info") return facet::cli::info(argc - 2, argv + 2);
   } catch (const std::exception& e) {

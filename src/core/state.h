@@ -26,6 +26,9 @@ struct State {
   std::vector<Vec3> w;    // (nbody x 3) angular velocity, world frame (rad/s)
   std::vector<Vec3> f;    // (nbody x 3) force accumulated this step (N)
   std::vector<Vec3> tau;  // (nbody x 3) torque about the com accumulated this step (N m)
+  // (nbody) 1 = in the simulation. A particle not yet poured in or already discharged, or a
+  // gate that has been opened, is 0: parked, never detected, not integrated.
+  std::vector<uint8_t> active;
   // Contact springs keyed by (body a, body b, feature); entries not touched in a step are
   // dropped at its end (the pair separated).
   std::unordered_map<uint64_t, SpringHistory> history;

@@ -43,6 +43,7 @@ Simulator::Simulator(const Model& model) : model_(model) {
   state_.w.assign(n, Vec3::Zero());
   state_.f.assign(n, Vec3::Zero());
   state_.tau.assign(n, Vec3::Zero());
+  state_.active.assign(n, 1);
   last_contact_force_.assign(n, Vec3::Zero());
   last_contact_torque_.assign(n, Vec3::Zero());
   f_prev_.assign(n, Vec3::Zero());
@@ -99,6 +100,85 @@ void Simulator::setPose(int i, const Vec3& x, const Quat& q) {
   state_.q[i] = q.normalized();
   const Mat3 R = state_.q[i].toRotationMatrix();
   iyy_[i] = (R * model_.bodies[i].inertia.asDiagonal() * R.transpose())(1, 1);
+}
+
+double Simulator::bodyEnergy(int i) const {
+  const Body& b = model_.bodies[i];
+  if (b.kind != BodyKind::Dynamic) return 0;
+  return 0.5 * b.mass * state_.v[i].squaredNorm() + 0.5 * state_.L[i].dot(state_.w[i]) -
+         b.mass * model_.options.gravity.dot(state_.x[i]);
+}
+
+void Simulator::activate(int i, const Vec3& x, const Quat& q, const Vec3& v, const Vec3& w) {
+  if (state_.active[i] && model_.bodies[i].kind == BodyKind::Dynamic)
+    state_.energy_added -= bodyEnergy(i);
+  state_.active[i] = 1;
+  setPose(i, x, q);
+  state_.v[i] = v;
+  setAngularVelocity(i, w);
+  f_prev_[i].setZero();
+  tau_prev_[i].setZero();
+  state_.energy_added += bodyEnergy(i);
+}
+
+void Simulator::deactivate(int i) {
+  if (!state_.active[i]) return;
+  state_.active[i] = 0;
+  if (model_.bodies[i].kind != BodyKind::Dynamic) return;
+  state_.energy_added -= bodyEnergy(i);
+  // Parked 1 m apart, 10 km below: never a broadphase pair with anything.
+  state_.x[i] = Vec3(static_cast<double>(i), 0, -1e4);
+  state_.v[i].setZero();
+  state_.L[i].setZero();
+  state_.w[i].setZero();
+  f_prev_[i].setZero();
+  tau_prev_[i].setZero();
+}
+
+void Simulator::initEnergy() {
+  energy0_ = kineticEnergy() + potentialEnergy();
+  energy_scale_ = 0;
+  for (size_t i = 0; i < model_.bodies.size(); ++i)
+    if (model_.bodies[i].kind == BodyKind::Dynamic)
+      energy_scale_ += model_.bodies[i].mass * model_.options.gravity.norm() * size_[i];
+  energy_init_ = true;
+}
+
+void Simulator::restore(const State& s) {
+  const size_t n = model_.bodies.size();
+  if (s.x.size() != n || s.q.size() != n || s.v.size() != n || s.L.size() != n ||
+      s.active.size() != n)
+    throw ModelError("restore: the state has " + std::to_string(s.x.size()) +
+                     " bodies, the model " + std::to_string(n));
+  const bool forces = s.f.size() == n && s.tau.size() == n;
+  state_ = s;
+  state_.w.assign(n, Vec3::Zero());
+  if (!forces) {
+    state_.f.assign(n, Vec3::Zero());
+    state_.tau.assign(n, Vec3::Zero());
+  }
+  state_.wall_work = 0;
+  state_.energy_added = 0;
+  for (size_t i = 0; i < n; ++i) {
+    setPose(static_cast<int>(i), s.x[i], s.q[i]);
+    const Body& b = model_.bodies[i];
+    if (b.kind != BodyKind::Dynamic) continue;
+    const Mat3 R = state_.q[i].toRotationMatrix();
+    state_.w[i] = model_.options.two_d ? Vec3(0, s.L[i].y() / iyy_[i], 0)
+                  : b.isotropic        ? Vec3(s.L[i] / b.inertia.x())
+                                : Vec3(R * (R.transpose() * s.L[i]).cwiseQuotient(b.inertia));
+  }
+  last_normal_.clear();
+  if (forces) {
+    // The forces at this state are known: continue as the saved run would have.
+    f_prev_ = state_.f;
+    tau_prev_ = state_.tau;
+    initEnergy();
+  } else {
+    std::fill(f_prev_.begin(), f_prev_.end(), Vec3::Zero());
+    std::fill(tau_prev_.begin(), tau_prev_.end(), Vec3::Zero());
+    energy_init_ = false;  // the next step computes forces and the energy reference here
+  }
 }
 
 void Simulator::moveWalls(double t) {
@@ -228,6 +308,7 @@ void Simulator::detect() {
       const Body& ba = model_.bodies[a];
       const Body& bb = model_.bodies[b];
       if (ba.removed_at <= time || bb.removed_at <= time) continue;
+      if (!state_.active[a] || !state_.active[b]) continue;
       if (ba.kind == BodyKind::Dynamic && bb.kind == BodyKind::Dynamic) {
         const double r = model_.shapes[ba.shape].bounding_radius +
                          model_.shapes[bb.shape].bounding_radius + extra_;
@@ -254,12 +335,12 @@ void Simulator::detect() {
     // Planes (half-spaces) against every particle: a bounding-sphere test.
     for (int p : planes_) {
       const Body& bp = model_.bodies[p];
-      if (bp.removed_at <= time) continue;
+      if (bp.removed_at <= time || !state_.active[p]) continue;
       const Vec3 m = state_.q[p] * Vec3::UnitZ();
       const double off = m.dot(state_.x[p]);
       for (size_t i = 0; i < model_.bodies.size(); ++i) {
         const Body& bi = model_.bodies[i];
-        if (bi.kind != BodyKind::Dynamic) continue;
+        if (!moves(i)) continue;
         if (m.dot(state_.x[i]) - off >= model_.shapes[bi.shape].bounding_radius + extra_) continue;
         detectPair(static_cast<int>(i), p, nullptr);
       }
@@ -460,7 +541,7 @@ void Simulator::bodyForces() {
   const Vec3 g = model_.options.gravity;
   for (size_t i = 0; i < model_.bodies.size(); ++i) {
     const Body& b = model_.bodies[i];
-    if (b.kind == BodyKind::Dynamic) state_.f[i] += b.mass * g;
+    if (moves(i)) state_.f[i] += b.mass * g;
   }
 }
 
@@ -469,7 +550,7 @@ void Simulator::halfKick() {
   const bool two_d = model_.options.two_d;
   for (size_t i = 0; i < model_.bodies.size(); ++i) {
     const Body& b = model_.bodies[i];
-    if (b.kind != BodyKind::Dynamic) continue;
+    if (!moves(i)) continue;
     Vec3 f = state_.f[i];
     Vec3 tau = state_.tau[i];
     if (two_d) {
@@ -493,7 +574,7 @@ void Simulator::drift() {
   const bool two_d = model_.options.two_d;
   for (size_t i = 0; i < model_.bodies.size(); ++i) {
     const Body& b = model_.bodies[i];
-    if (b.kind != BodyKind::Dynamic) continue;
+    if (!moves(i)) continue;
     if (two_d) {
       state_.v[i].y() = 0;
       state_.L[i].x() = state_.L[i].z() = 0;
@@ -509,7 +590,7 @@ void Simulator::drift() {
 
 void Simulator::step() {
   const double dt = model_.options.dt;
-  if (state_.step == 0 && !energy_init_) {
+  if (!energy_init_) {
     // Forces at the initial state, so the first half kick uses them.
     moveWalls(state_.time);
     for (auto& f : state_.f) f.setZero();
@@ -517,12 +598,7 @@ void Simulator::step() {
     detect();
     contactForces();
     bodyForces();
-    energy0_ = kineticEnergy() + potentialEnergy();
-    energy_scale_ = 0;
-    for (size_t i = 0; i < model_.bodies.size(); ++i)
-      if (model_.bodies[i].kind == BodyKind::Dynamic)
-        energy_scale_ += model_.bodies[i].mass * model_.options.gravity.norm() * size_[i];
-    energy_init_ = true;
+    initEnergy();
   }
   {
     StageTimer t(times_.integration, timing_);
@@ -557,7 +633,7 @@ void Simulator::run(double duration) {
 
 void Simulator::checkGuards() {
   for (size_t i = 0; i < model_.bodies.size(); ++i) {
-    if (model_.bodies[i].kind != BodyKind::Dynamic) continue;
+    if (!moves(i)) continue;
     const bool ok = state_.x[i].allFinite() && state_.v[i].allFinite() && state_.L[i].allFinite() &&
                     state_.q[i].coeffs().allFinite();
     if (!ok) {
@@ -583,7 +659,7 @@ void Simulator::checkGuards() {
       int fast = -1;
       double vmax = -1;
       for (size_t i = 0; i < model_.bodies.size(); ++i)
-        if (model_.bodies[i].kind == BodyKind::Dynamic && state_.v[i].norm() > vmax)
+        if (moves(i) && state_.v[i].norm() > vmax)
           vmax = state_.v[i].norm(), fast = static_cast<int>(i);
       std::ostringstream s;
       s << "blow-up at t = " << state_.time << " s (step " << state_.step << "): mechanical energy "
@@ -599,7 +675,7 @@ double Simulator::kineticEnergy() const {
   double e = 0;
   for (size_t i = 0; i < model_.bodies.size(); ++i) {
     const Body& b = model_.bodies[i];
-    if (b.kind != BodyKind::Dynamic) continue;
+    if (!moves(i)) continue;
     e += 0.5 * b.mass * state_.v[i].squaredNorm() + 0.5 * state_.L[i].dot(state_.w[i]);
   }
   return e;
@@ -609,7 +685,7 @@ double Simulator::potentialEnergy() const {
   double e = 0;
   for (size_t i = 0; i < model_.bodies.size(); ++i) {
     const Body& b = model_.bodies[i];
-    if (b.kind == BodyKind::Dynamic) e -= b.mass * model_.options.gravity.dot(state_.x[i]);
+    if (moves(i)) e -= b.mass * model_.options.gravity.dot(state_.x[i]);
   }
   return e;
 }

@@ -45,6 +45,19 @@ class Simulator {
   void setAngularVelocity(int i, const Vec3& w);
   void setPose(int i, const Vec3& x, const Quat& q);
 
+  // Puts body i into the simulation at a pose and velocity (a particle poured in); its energy
+  // is added to the energy guard's budget.
+  void activate(int i, const Vec3& x, const Quat& q, const Vec3& v = Vec3::Zero(),
+                const Vec3& w = Vec3::Zero());
+  // Takes body i out (a discharged particle, or an opened gate); a particle is parked far
+  // away at rest and its energy leaves the budget.
+  void deactivate(int i);
+  bool active(int i) const { return state_.active[i] != 0; }
+  // Replaces the whole state (a reloaded snapshot). With the forces of that state (s.f and
+  // s.tau, as a step leaves them) the run continues as the saved one would; without, they are
+  // recomputed at the next step.
+  void restore(const State& s);
+
   void step();
   void run(double duration);  // steps until state().time advances by `duration` (s)
 
@@ -73,6 +86,12 @@ class Simulator {
   void contactForces();
   void bodyForces();
   void checkGuards();
+  bool moves(size_t i) const {
+    return model_.bodies[i].kind == BodyKind::Dynamic && state_.active[i];
+  }
+  double bodyEnergy(int i) const;
+  void initEnergy();  // the energy guard's reference: the current energy  // kinetic +
+                      // gravitational potential of body i (J)
   const PosedPolyhedron& posed(int i);
   void detectPair(int a, int b, const Vec3* dir);
 

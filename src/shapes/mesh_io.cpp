@@ -128,7 +128,8 @@ void readCoreTag(const std::string& path, double scale, MeshShape* s) {
 
 }  // namespace
 
-TriangleMesh readTriangleMesh(const std::string& path, double scale, int* file_vertices) {
+TriangleMesh readTriangleMesh(const std::string& path, double scale, int* file_vertices,
+                              bool closed) {
   namespace fs = std::filesystem;
   if (!(scale > 0) || !std::isfinite(scale))
     fail(path,
@@ -182,6 +183,10 @@ TriangleMesh readTriangleMesh(const std::string& path, double scale, int* file_v
     std::sort(key.begin(), key.end());
     if (!seenTri.insert(key).second) continue;  // the same triangle twice
     m.tris.push_back(w);
+  }
+  if (!closed) {
+    if (m.tris.empty()) fail(path, "has no non-degenerate triangles");
+    return m;
   }
   if (m.verts.size() < 4)
     fail(path, "has only " + std::to_string(m.verts.size()) +

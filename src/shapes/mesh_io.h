@@ -37,8 +37,9 @@ struct MeshShape {
 
 // Reads OBJ, STL (ASCII and binary), PLY, OFF and whatever else assimp knows. Throws
 // MeshError for a missing, unreadable, empty, open, non-manifold, too small or flat mesh.
+// `closed` false accepts open surfaces (wall meshes such as a funnel).
 TriangleMesh readTriangleMesh(const std::string& path, double scale = 1.0,
-                              int* file_vertices = nullptr);
+                              int* file_vertices = nullptr, bool closed = true);
 // readTriangleMesh + orientation check + hull. A non-convex mesh becomes its hull with a
 // warning that gives the volume the hull adds.
 MeshShape loadMeshShape(const std::string& path, double scale = 1.0);

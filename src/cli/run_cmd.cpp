@@ -1,0 +1,89 @@
+// `facet run SCENE` and `facet check SCENE`.
+#include <atomic>
+#include <csignal>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cli/commands.h"
+#include "scene/runner.h"
+
+namespace facet::cli {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void onSigint(int) {
+  g_stop = true;
+}
+
+struct Args {
+  std::string scene, out, from;
+  std::vector<std::string> sets;
+  bool quiet = false;
+};
+
+Args parse(int argc, char** argv, bool run) {
+  Args a;
+  for (int i = 0; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto value = [&](const char* what) {
+      if (i + 1 >= argc) throw std::runtime_error(s + " needs " + what);
+      return std::string(argv[++i]);
+    };
+    if (s == "--set")
+      a.sets.push_back(value("key.path=value"));
+    else if (run && s == "--out")
+      a.out = value("a directory");
+    else if (run && s == "--from")
+      a.from = value("a snapshot file (.facet)");
+    else if (run && s == "--quiet")
+      a.quiet = true;
+    else if (!s.empty() && s[0] == '-')
+      throw std::runtime_error("unknown option '" + s + "' (expected --set KEY=VALUE" +
+                               std::string(run ? ", --out DIR, --from SNAPSHOT, --quiet" : "") +
+                               ")");
+    else if (a.scene.empty())
+      a.scene = s;
+    else
+      throw std::runtime_error("one scene file at a time ('" + a.scene + "' and '" + s + "')");
+  }
+  if (a.scene.empty())
+    throw std::runtime_error(std::string("usage: facet ") + (run ? "run" : "check") +
+                             " SCENE.toml [--set key=value ...]" +
+                             (run ? " [--out DIR] [--from SNAPSHOT]" : ""));
+  return a;
+}
+
+}  // namespace
+
+int check(int argc, char** argv) {
+  const Args a = parse(argc, argv, false);
+  const Scene sc = loadScene(a.scene, a.sets);
+  BuiltScene b;
+  buildScene(sc, b);
+  checkFit(sc, b);
+  std::cout << describeScene(sc, b) << "check: " << a.scene << " is valid\n";
+  return 0;
+}
+
+int run(int argc, char** argv) {
+  const Args a = parse(argc, argv, true);
+  const Scene sc = loadScene(a.scene, a.sets);
+  BuiltScene b;
+  buildScene(sc, b);
+  checkFit(sc, b);
+  RunOptions o;
+  o.out_dir = a.out.empty() ? "out/" + sc.name : a.out;
+  o.from = a.from;
+  o.log = a.quiet ? nullptr : &std::cerr;
+  o.stop = &g_stop;
+  std::signal(SIGINT, onSigint);
+  const RunResult r = runScene(sc, b, o);
+  std::signal(SIGINT, SIG_DFL);
+  if (r.status == "interrupted") return 130;
+  if (r.status == "blow-up" || r.status == "error") return 1;
+  return 0;
+}
+
+}  // namespace facet::cli

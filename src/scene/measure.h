@@ -1,0 +1,59 @@
+// Calibration measurements: the tests the dice study made to obtain its inputs (seeds.md,
+// study 1), made on a simulated scene, so that each reports the value it measures beside the
+// input it should recover.
+//   rebound  drop from h0, e = sqrt(h1 / h0) from the first rebound's apex
+//   slide    a plane tilted slowly until the particle slides, mu = tan(theta)
+//   rollout  a sphere rolls off a ramp from drop height h and runs D on the flat, mu_r = h / D
+//   repose   the heaps left on a flat-bottomed rig after discharge, their slope angle
+#pragma once
+#include <string>
+
+namespace facet {
+
+class Simulator;
+struct BuiltScene;
+struct Scene;
+
+struct MeasureSpec {
+  std::string type;           // "" = none, else one of the above
+  double expected = -1;       // the input it should recover (same units as the measurement)
+  double ramp_foot_x = 0;     // rollout: x of the ramp's foot on the floor (m)
+  double ramp_angle_deg = 0;  // rollout: the ramp's slope, for the corrected estimate (deg)
+  double slide_onset = 1e-5;  // slide: displacement along the plane that marks slip (m)
+};
+
+struct MeasureResult {
+  bool done = false;
+  std::string quantity;  // "e", "mu", "mu_r", "angle of repose (deg)"
+  double value = -1;
+  double expected = -1;
+  double corrected = -1;  // rollout: h / (D + h / tan theta), the ramp's loss counted
+  std::string detail;     // how it was measured, with the raw numbers
+};
+
+class Measurement {
+ public:
+  Measurement(const MeasureSpec& spec, const Scene& scene, const BuiltScene& built);
+  // Called after every step; true once the measurement has its answer (the stage may end).
+  bool observe(const Simulator& sim);
+  // Called at the end of the run (the repose heaps are measured here).
+  MeasureResult finish(const Simulator& sim);
+  bool active() const { return !spec_.type.empty(); }
+
+ private:
+  void begin(const Simulator& sim);
+  MeasureSpec spec_;
+  const Scene& scene_;
+  const BuiltScene& built_;
+  MeasureResult out_;
+  bool begun_ = false;
+  int body_ = -1, wall_ = -1;
+  double floor_z_ = 0, rest_ = 0, z0_ = 0, x0_ = 0;
+  int phase_ = 0;
+  double apex_ = -1e300, last_small_ = 0;
+  double start_tilt_ = 0;
+  bool have_ref_ = false;
+  double ref_[3] = {0, 0, 0};
+};
+
+}  // namespace facet

@@ -1,0 +1,123 @@
+// Scene files (TOML): what to simulate and how. loadScene reads and checks a file (every
+// key known, every value in range, errors naming the file, the line, the key, the value and
+// what was expected); buildScene turns it into a Model. Units: SI throughout, angles in
+// degrees where a key says so.
+#pragma once
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/model.h"
+#include "scene/measure.h"
+#include "shapes/library.h"
+
+namespace facet {
+
+struct SceneError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct ParticleSet {
+  std::string name;
+  enum Kind { Sphere, Disc, Mesh } kind = Sphere;
+  ShapeSource source;    // Mesh: file (resolved against the scene's folder), scale, size
+  double diameter = 0;   // Sphere, Disc (m)
+  double thickness = 0;  // Disc (m)
+  int count = 0;
+  std::string material;
+  std::vector<Vec3> positions;   // optional fixed start positions (m), one per particle
+  Vec3 velocity = Vec3::Zero();  // start velocity of fixed-position particles (m/s)
+  Vec3 spin = Vec3::Zero();      // their angular velocity (rad/s)
+  double tilt_deg = 0;           // their rotation about y (deg)
+};
+
+// The slice hopper of seeds.md study 1: vertical side walls `width` apart, a wedge below
+// them at `half_angle` from the vertical (90 = flat bottom) down to an orifice of length
+// `orifice` at z = 0, between plates `gap` apart (3D), `height` from orifice to top.
+struct HopperSpec {
+  bool enabled = false;
+  double width = 0.45, height = 0.60, gap = 0.025, half_angle_deg = 60, orifice = 0.12;
+  double wall_thickness = 0.01;  // (m)
+  std::string material;
+  double wedgeHeight() const;  // z at which the wedge meets the side walls (m)
+};
+
+struct WallSpec {
+  enum Type { Plane, Box, Mesh } type = Plane;
+  std::string name;
+  Vec3 point = Vec3::Zero();         // Plane: a point on it; Box, Mesh: centre / position (m)
+  Vec3 normal = Vec3::UnitZ();       // Plane: unit normal pointing at the particles
+  Vec3 half_extents = Vec3::Zero();  // Box (m)
+  Vec3 axis = Vec3::UnitY();         // Box, Mesh: rotation axis
+  double angle_deg = 0;              // Box, Mesh: rotation about axis (deg)
+  std::string file;                  // Mesh
+  double unit_scale = 1;             // Mesh
+  std::string material;
+  Motion motion;
+};
+
+struct Scene {
+  std::string path, dir, name;  // the file, its folder, the scene's name
+  uint64_t seed = 1;
+  bool two_d = false;
+  bool dt_auto = true;
+  double dt = 0;                  // (s) when not auto
+  std::string dt_where;           // file:line of the dt key, for errors
+  double steps_per_contact = 50;  // auto: dt = contact time / this, within the stability limit
+  Options options;
+  std::vector<Material> materials;
+  std::vector<PairOverride> pairs;
+  std::vector<ParticleSet> particles;
+  HopperSpec hopper;
+  std::vector<WallSpec> walls;
+  std::vector<std::string> stages;  // in order: fill, settle, open, discharge, run
+  struct Fill {
+    Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // region (m); default: the silo's top
+    bool region_given = false;
+    double rate = 500;    // particles per second
+    double max_time = 5;  // (s)
+    double speed = 0;     // initial downward speed (m/s)
+  } fill;
+  struct Settle {
+    double ke_per_particle = 1e-6;         // (J)
+    double max_time = 3, min_time = 0.05;  // (s)
+  } settle;
+  struct Open {
+    double delay = 0;  // (s) after the previous stage
+  } open;
+  struct Discharge {
+    double max_time = 10;      // (s)
+    double blocked_after = 1;  // no particle out for this long = blocked (s)
+    double exit_depth = 0.05;  // particles this far below the orifice are out (m)
+  } discharge;
+  struct Run {
+    double duration = 1;  // (s), the plain "run" stage
+  } run;
+  struct Output {
+    double snapshot_interval = 0;  // (s); 0 = stage ends only
+    bool vtk = true;
+    double curve_interval = 0.01;  // (s)
+  } output;
+  MeasureSpec measure;                 // a calibration measurement ([measure]), if any
+  std::vector<std::string> overrides;  // the --set assignments applied, for the log
+};
+
+// Reads `path` and applies `overrides` ("key.path=value", the value in TOML syntax, a bare
+// word taken as a string). Throws SceneError.
+Scene loadScene(const std::string& path, const std::vector<std::string>& overrides = {});
+
+// The model of a scene with the bookkeeping the stages need.
+struct BuiltScene {
+  Model model;
+  std::vector<int> particles;      // body indices of the particles, in pouring order
+  std::vector<int> set_of;         // per body: particle set index, -1 for walls
+  int gate = -1;                   // body index of the orifice gate, -1 if none
+  double exit_z = -1e300;          // below this a particle is discharged (m)
+  double total_mass = 0;           // (kg)
+  std::vector<std::string> notes;  // mesh warnings and derived facts, for the summary
+};
+
+// Builds the model; chooses dt when auto. Throws SceneError (with the file) or ModelError.
+void buildScene(const Scene& scene, BuiltScene& out);
+
+}  // namespace facet
