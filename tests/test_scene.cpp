@@ -425,3 +425,40 @@ TEST_CASE("a 2D scene: discs pour and discharge in the x-z plane only", "[scene]
   // A disc's mass is that of a cylinder, pi r^2 t rho.
   CHECK_THAT(b.total_mass, WithinRel(20 * kPi * 0.005 * 0.005 * 0.005 * 1000, 1e-12));
 }
+
+TEST_CASE("a flat bottom keeps dead zones: the flow stops, which is not a blockage", "[scene]") {
+  const Scene sc = loadScene(writeScene("flat", edited("half_angle = 30", "half_angle = 90")));
+  BuiltScene b;
+  buildScene(sc, b);
+  const RunResult r = runScene(sc, b, RunOptions{});
+  INFO(r.message);
+  CHECK(r.status == "stopped");
+  CHECK_FALSE(r.blocked);
+  CHECK(r.discharged > 0);
+  CHECK(r.discharged < 20);
+  CHECK_THAT(r.message, Contains("dead zones"));
+}
+
+TEST_CASE("pouring order: random mixes the sets, \"sets\" pours them one after another",
+          "[scene]") {
+  std::string two = kBase;
+  two +=
+      "\n[[particles]]\nname = \"big\"\nshape = \"sphere\"\ndiameter = 0.011\ncount = 20\n"
+      "material = \"ball\"\n";
+  const std::string path = writeScene("order", two);
+  for (const char* order : {"random", "sets"}) {
+    INFO(order);
+    const Scene sc = loadScene(path, {std::string("fill.order=\"") + order + "\""});
+    BuiltScene b;
+    buildScene(sc, b);
+    // Changes of set along the pouring order: 1 for layers; for a random mix of 20 + 20
+    // about 20 (fewer than 10 would have odds below 1e-4).
+    int changes = 0;
+    for (size_t k = 1; k < b.particles.size(); ++k)
+      changes += b.set_of[b.particles[k]] != b.set_of[b.particles[k - 1]];
+    if (std::string(order) == "sets")
+      CHECK(changes == 1);
+    else
+      CHECK(changes >= 10);
+  }
+}

@@ -74,7 +74,7 @@ int benchHopper(int argc, char** argv) {
     o.log = nullptr;
     Figures f{runScene(sc, b, o), b.model.options.dt, b.model.stability().steps_per_contact,
               b.particles.size()};
-    if (f.r.status != "complete" && f.r.status != "blocked")
+    if (f.r.status != "complete" && f.r.status != "blocked" && f.r.status != "stopped")
       throw std::runtime_error(file + ": " + f.r.status + ": " + f.r.message);
     return f;
   };

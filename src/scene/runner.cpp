@@ -124,6 +124,9 @@ class Runner {
       say("  discharged " + std::to_string(r_.discharged) + " of " + std::to_string(r_.particles) +
           " particles (" + fmt("%.1f", 100 * r_.fraction) + " % of the mass)" +
           (r_.blocked ? ", blocked " + fmt("%.3g", r_.blocked_at) + " s after opening" : "") +
+          (r_.status == "stopped"
+               ? ", flow ended " + fmt("%.3g", r_.blocked_at) + " s after opening"
+               : "") +
           "; flow rate " + fmt("%.4g", r_.flow_rate_mass) + " kg/s, " +
           fmt("%.4g", r_.flow_rate_count) + " particles/s");
     if (measure_.active()) {
@@ -377,13 +380,21 @@ class Runner {
                           r_.discharged_mass / b_.total_mass});
     };
     while (true) {
-      for (int i : b_.particles)
-        if (sim_.active(i) && sim_.state().x[i].z() < b_.exit_z) {
+      // A particle below the orifice is on its way out: the blockage clock waits for it.
+      bool inTransit = false;
+      for (int i : b_.particles) {
+        if (!sim_.active(i)) continue;
+        const double z = sim_.state().x[i].z();
+        if (z < b_.exit_z) {
           sim_.deactivate(i);
           ++r_.discharged;
           r_.discharged_mass += m.bodies[i].mass;
           lastOut = sim_.state().time;
+        } else if (z < 0) {
+          inTransit = true;
         }
+      }
+      if (inTransit) lastOut = sim_.state().time;
       if (sim_.state().time >= nextSample - 1e-12) {
         sample();
         nextSample += sc_.output.curve_interval;
@@ -394,11 +405,25 @@ class Runner {
         break;
       }
       if (sim_.state().time - lastOut >= sc_.discharge.blocked_after) {
-        r_.status = "blocked";
-        r_.blocked = true;
+        // Blocked (an arch: particles rest over the opening), or the flow has ended with
+        // the rest in dead zones beside it (a flat-bottomed hopper).
+        int over = 0;
+        for (int i : b_.particles)
+          if (sim_.active(i) && std::abs(sim_.state().x[i].x()) < 0.5 * sc_.hopper.orifice) ++over;
         r_.blocked_at = lastOut - r_.open_time;
-        r_.message = "blocked: no particle left for " + fmt("%.3g", sc_.discharge.blocked_after) +
-                     " s; the last left " + fmt("%.4g", r_.blocked_at) + " s after opening";
+        if (over > 0) {
+          r_.status = "blocked";
+          r_.blocked = true;
+          r_.message = "blocked: no particle left for " + fmt("%.3g", sc_.discharge.blocked_after) +
+                       " s with " + std::to_string(over) +
+                       " resting over the orifice; the last left " + fmt("%.4g", r_.blocked_at) +
+                       " s after opening";
+        } else {
+          r_.status = "stopped";
+          r_.message = "the flow ended " + fmt("%.4g", r_.blocked_at) + " s after opening; " +
+                       std::to_string(activeParticles()) +
+                       " particles rest beside the orifice (dead zones), none over it";
+        }
         break;
       }
       if (since >= sc_.discharge.max_time) {
@@ -528,7 +553,7 @@ std::string summaryJson(const Scene& sc, const RunResult& r) {
   num("fraction_discharged", r.fraction);
   num("flow_rate_kg_per_s", r.flow_rate_mass);
   num("flow_rate_particles_per_s", r.flow_rate_count);
-  num("blocked_after_opening_s", r.blocked_at);
+  num("last_out_after_opening_s", r.blocked_at);
   num("packing_height_m", r.packing_height);
   num("settle_kinetic_energy_per_particle_J", r.settle_ke);
   num("fill_end_s", r.fill_end);

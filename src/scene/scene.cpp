@@ -559,7 +559,8 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
 
   if (const toml::table* t = subTable(root, "fill", f)) {
     Reader r(*t, "fill", f);
-    r.known({"region_min", "region_max", "rate", "max_time", "speed"});
+    r.known({"region_min", "region_max", "rate", "max_time", "speed", "order"});
+    sc.fill.random_order = r.text("order", "random", {"random", "sets"}) == "random";
     sc.fill.region_given = r.has("region_min") || r.has("region_max");
     if (sc.fill.region_given) {
       if (!r.has("region_min") || !r.has("region_max"))
@@ -703,7 +704,7 @@ void buildScene(const Scene& sc, BuiltScene& out) {
   for (size_t k = 0; k < order.size(); ++k)
     (sc.particles[order[k].first].positions.empty() ? poured : fixedFirst)
         .push_back(static_cast<int>(k));
-  std::shuffle(poured.begin(), poured.end(), rng);
+  if (sc.fill.random_order) std::shuffle(poured.begin(), poured.end(), rng);
   std::vector<int> setCounter(sc.particles.size(), 0);
   std::vector<std::pair<int, int>> sequence;
   for (int k : fixedFirst) sequence.push_back(order[k]);

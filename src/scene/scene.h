@@ -74,9 +74,10 @@ struct Scene {
   struct Fill {
     Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // region (m); default: the silo's top
     bool region_given = false;
-    double rate = 500;    // particles per second
-    double max_time = 5;  // (s)
-    double speed = 0;     // initial downward speed (m/s)
+    double rate = 500;         // particles per second
+    double max_time = 5;       // (s)
+    double speed = 0;          // initial downward speed (m/s)
+    bool random_order = true;  // false: the sets one after another, in file order (layers)
   } fill;
   struct Settle {
     double ke_per_particle = 1e-6;         // (J)
