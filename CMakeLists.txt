@@ -49,19 +49,41 @@ target_include_directories(facet_core PUBLIC src)
 target_link_libraries(facet_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::BULLET PkgConfig::ASSIMP PkgConfig::TOMLPP)
 target_compile_options(facet_core PRIVATE ${FACET_WARNINGS})
 
+option(FACET_RENDER "Build the OSMesa renderer (render/) and the facet render command" ON)
+if(FACET_RENDER)
+  pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+  pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
+  add_library(facet_render STATIC render/image.cpp render/renderer.cpp render/movie.cpp
+              render/compare.cpp render/recorder.cpp)
+  target_include_directories(facet_render PUBLIC render)
+  target_link_libraries(facet_render PUBLIC facet_core PRIVATE PkgConfig::OSMESA PkgConfig::LIBPNG)
+  target_compile_options(facet_render PRIVATE ${FACET_WARNINGS})
+endif()
+
 add_executable(facet src/cli/main.cpp src/cli/bench.cpp src/cli/shapes_cmd.cpp src/cli/run_cmd.cpp)
 target_link_libraries(facet PRIVATE facet_core)
+if(FACET_RENDER)
+  target_sources(facet PRIVATE src/cli/render_cmd.cpp)
+  target_link_libraries(facet PRIVATE facet_render)
+  target_compile_definitions(facet PRIVATE FACET_HAVE_RENDER)
+endif()
 target_compile_options(facet PRIVATE ${FACET_WARNINGS})
 
 if(FACET_BUILD_TESTS)
   find_package(Catch2 2 REQUIRED)
   enable_testing()
   file(GLOB FACET_TEST_SOURCES CONFIGURE_DEPENDS tests/test_*.cpp)
+  if(NOT FACET_RENDER)
+    list(FILTER FACET_TEST_SOURCES EXCLUDE REGEX "test_render\\.cpp$")
+  endif()
   add_executable(facet_tests
     tests/main.cpp
     ${FACET_TEST_SOURCES}
   )
   target_link_libraries(facet_tests PRIVATE facet_core Catch2::Catch2 PkgConfig::BULLET)
+  if(FACET_RENDER)
+    target_link_libraries(facet_tests PRIVATE facet_render)
+  endif()
   target_compile_options(facet_tests PRIVATE ${FACET_WARNINGS})
   # Tests read the checked-in shape library and write scratch files under the build tree.
   target_compile_definitions(facet_tests PRIVATE FACET_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

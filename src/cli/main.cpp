@@ -19,6 +19,12 @@ void usage(std::ostream& o) {
        "  facet run SCENE.toml [--out DIR] [--set key=value ...] [--from SNAPSHOT] [--quiet]\n"
        "                        run a scene's stages; outputs in DIR (default out/<scene name>)\n"
        "  facet check SCENE.toml [--set key=value ...]  validate a scene, print what it would do\n"
+       "  facet render SCENE.toml (--from SNAP ... | --snapshots DIR) [--out DIR] [--camera C]\n"
+       "             [--color kind|speed] [--size WxH] [--movie F.mp4 --fps F]\n"
+       "             [--compare PHOTO.png --at T --photo-points x1,y1,x2,y2 --world-points "
+       "x1,z1,x2,z2]\n"
+       "                        PNG frames, a movie or a side-by-side with a photo from snapshots\n"
+       "  facet bench render    frames per second at 1280x720 for 322 dice\n"
        "  facet shapes [--out DIR]  regenerate the shape library (default shapes/)\n"
        "  facet info FILE|sphere|disc [--scale S] [--rounding R] [--volume V | --edge L |\n"
        "             --diameter D | --size-scale F] [--thickness T] [--density RHO]\n"
@@ -34,9 +40,14 @@ int main(int argc, char** argv) {
   }
   const std::string cmd = argv[1];
   try {
-    if (cmd == "bench") return facet::cli::bench(argc - 2, argv + 2);
     if (cmd == "run") return facet::cli::run(argc - 2, argv + 2);
     if (cmd == "check") return facet::cli::check(argc - 2, argv + 2);
+#ifdef FACET_HAVE_RENDER
+    if (cmd == "render") return facet::cli::render(argc - 2, argv + 2);
+    if (cmd == "bench" && argc > 2 && std::string(argv[2]) == "render")
+      return facet::cli::benchRender(argc - 3, argv + 3);
+#endif
+    if (cmd == "bench") return facet::cli::bench(argc - 2, argv + 2);
     if (cmd == "shapes") return facet::cli::shapes(argc - 2, argv + 2);
     if (cmd == "info") return facet::cli::info(argc - 2, argv + 2);
   } catch (const std::exception& e) {

@@ -1,13 +1,20 @@
 // `facet run SCENE` and `facet check SCENE`.
 #include <atomic>
 #include <csignal>
+#include <filesystem>
 #include <iostream>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "cli/commands.h"
 #include "scene/runner.h"
+
+#ifdef FACET_HAVE_RENDER
+#include "core/world.h"
+#include "recorder.h"
+#endif
 
 namespace facet::cli {
 namespace {
@@ -78,9 +85,31 @@ int run(int argc, char** argv) {
   o.from = a.from;
   o.log = a.quiet ? nullptr : &std::cerr;
   o.stop = &g_stop;
+#ifdef FACET_HAVE_RENDER
+  // [render] fps > 0: frames while it runs, into a movie (and PNG frames if asked).
+  std::unique_ptr<render::FrameRecorder> rec;
+  if (sc.render.fps > 0) {
+    std::filesystem::create_directories(o.out_dir);
+    rec = std::make_unique<render::FrameRecorder>(sc, b, o.out_dir, o.log);
+    o.frame_interval = 1.0 / sc.render.fps;
+    o.on_frame = [&](const Simulator& sim) { rec->frame(sim.state()); };
+  }
+#else
+  if (sc.render.fps > 0)
+    std::cerr << "note: this facet was built without the renderer (FACET_RENDER=OFF); no frames\n";
+#endif
   std::signal(SIGINT, onSigint);
   const RunResult r = runScene(sc, b, o);
   std::signal(SIGINT, SIG_DFL);
+#ifdef FACET_HAVE_RENDER
+  if (rec) {
+    const std::string what = rec->finish();
+    if (o.log)
+      *o.log << "render: " << what << " (" << sc.render.fps
+             << " frames per simulated second, played at " << sc.render.movie_fps << " frames/s)"
+             << std::endl;
+  }
+#endif
   if (r.status == "interrupted") return 130;
   if (r.status == "blow-up" || r.status == "error") return 1;
   return 0;

@@ -118,8 +118,10 @@ class Runner {
     r_.wall_time = std::chrono::duration<double>(Clock::now() - start_).count();
     finishDischargeNumbers();
     say("result: " + r_.status + ": " + r_.message);
+    r_.render_wall = render_wall_;
     say("  " + std::to_string(r_.steps) + " steps, " + fmt("%.4g", r_.sim_time) +
-        " s simulated in " + fmt("%.1f", r_.wall_time) + " s wall");
+        " s simulated in " + fmt("%.1f", r_.wall_time) + " s wall" +
+        (render_wall_ > 0 ? " (" + fmt("%.1f", render_wall_) + " s of it rendering)" : ""));
     if (r_.open_time >= 0)
       say("  discharged " + std::to_string(r_.discharged) + " of " + std::to_string(r_.particles) +
           " particles (" + fmt("%.1f", 100 * r_.fraction) + " % of the mass)" +
@@ -203,6 +205,13 @@ class Runner {
     sim_.step();
     ++r_.steps;
     measure_.observe(sim_);
+    if (opt_.on_frame && opt_.frame_interval > 0 &&
+        sim_.state().time >= next_frame_ - 0.5 * r_.dt) {
+      const auto w0 = Clock::now();
+      opt_.on_frame(sim_);
+      render_wall_ += std::chrono::duration<double>(Clock::now() - w0).count();
+      next_frame_ = sim_.state().time + opt_.frame_interval;
+    }
     if (opt_.stop && opt_.stop->load()) throw Interrupted{};
     if (sc_.output.snapshot_interval > 0 && !opt_.out_dir.empty() &&
         sim_.state().time >= next_snapshot_) {
@@ -501,7 +510,8 @@ class Runner {
   std::mt19937_64 rng_;
   std::string log_, stage_ = "start";
   Clock::time_point start_, last_progress_;
-  double progress_sim_ = 0, stage_t0_ = 0, next_snapshot_ = 0;
+  double progress_sim_ = 0, stage_t0_ = 0, next_snapshot_ = 0, next_frame_ = 0;
+  double render_wall_ = 0;  // wall time spent in on_frame (s)
   int snapshots_ = 0;
   std::vector<int> pending_;
   SnapshotInfo info_;
@@ -562,6 +572,7 @@ std::string summaryJson(const Scene& sc, const RunResult& r) {
   num("dt_s", r.dt);
   num("steps", static_cast<double>(r.steps));
   num("simulated_time_s", r.sim_time);
+  num("render_wall_time_s", r.render_wall);
   num("wall_time_s", r.wall_time, !r.measured.quantity.empty());
   if (!r.measured.quantity.empty()) {
     o << "  \"measured\": {\"quantity\": " << jsonString(r.measured.quantity) << ", \"value\": ";

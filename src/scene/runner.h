@@ -2,6 +2,7 @@
 // output files. The command line is a thin layer over runScene.
 #pragma once
 #include <atomic>
+#include <functional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -10,12 +11,17 @@
 
 namespace facet {
 
+class Simulator;
+
 struct RunOptions {
   std::string out_dir;          // empty: write nothing
   std::string from;             // a snapshot to start from (its completed stages are skipped)
   std::ostream* log = nullptr;  // progress lines (also kept for out_dir/log.txt)
   double progress_every = 2.0;  // wall-clock seconds between progress lines
   const std::atomic<bool>* stop = nullptr;  // set by Ctrl-C: stop cleanly, write what exists
+  // Called every frame_interval of simulated time (s), from the first step on (a renderer).
+  std::function<void(const Simulator&)> on_frame;
+  double frame_interval = 0;
 };
 
 struct CurvePoint {
@@ -29,6 +35,7 @@ struct StageStat {
   std::string name;
   long steps = 0;
   double sim_time = 0, wall_time = 0;  // (s)
+  double render_wall = 0;              // of the wall time, spent rendering frames (s)
 };
 
 struct RunResult {
@@ -37,6 +44,7 @@ struct RunResult {
   std::string message;  // why it stopped, where
   std::string stage;    // the stage it stopped in
   double sim_time = 0, wall_time = 0;  // (s)
+  double render_wall = 0;              // of the wall time, spent rendering frames (s)
   long steps = 0;
   double dt = 0;                                          // (s)
   double fill_end = -1, settle_end = -1, open_time = -1;  // simulated times (s)

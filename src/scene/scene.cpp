@@ -308,9 +308,9 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
   const std::string& f = path;
 
   // Top level: only these tables.
-  const std::set<std::string> top = {"scene",     "method", "material", "pair",   "particles",
-                                     "hopper",    "wall",   "fill",     "settle", "open",
-                                     "discharge", "run",    "output",   "measure"};
+  const std::set<std::string> top = {"scene",     "method", "material", "pair",    "particles",
+                                     "hopper",    "wall",   "fill",     "settle",  "open",
+                                     "discharge", "run",    "output",   "measure", "render"};
   for (auto&& [k, v] : root)
     if (!top.count(std::string(k.str()))) {
       std::string known;
@@ -614,6 +614,34 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
     r.done();
   }
 
+  if (const toml::table* t = subTable(root, "render", f)) {
+    Reader r(*t, "render", f);
+    r.known({"fps", "movie_fps", "camera", "color", "speed_max", "width", "height", "frames",
+             "distance", "fov", "eye", "target", "half_height"});
+    Scene::Render& v = sc.render;
+    v.fps = r.number("fps", 0, "frames per simulated second", Reader::NonNegative);
+    v.movie_fps = r.number("movie_fps", 25, "frames/s", Reader::Positive);
+    v.camera = r.text("camera", "front", {"front", "orifice", "perspective"});
+    v.color = r.text("color", "kind", {"kind", "speed", "spin"});
+    v.speed_max = r.number("speed_max", 1, "m/s", Reader::Positive);
+    v.width = static_cast<int>(r.integer("width", 1280, 16));
+    v.height = static_cast<int>(r.integer("height", 720, 16));
+    if (v.width % 2 || v.height % 2 || v.width > 8192 || v.height > 8192)
+      r.fail(v.width % 2 || v.width > 8192 ? "width" : "height",
+             "expected an even size from 16 to 8192 px (the movie's H.264 needs even sizes)");
+    v.frames = r.flag("frames", false);
+    v.distance = r.number("distance", 1.5, "m", Reader::Positive);
+    v.fov = r.number("fov", 30, "deg", Reader::Positive);
+    v.custom_view = r.has("eye") || r.has("target");
+    if (v.custom_view && !(r.has("eye") && r.has("target")))
+      r.fail(r.has("eye") ? "target" : "eye", "give both eye and target (m)");
+    v.eye = r.vec3("eye", Vec3::Zero(), "m");
+    v.target = r.vec3("target", Vec3::Zero(), "m");
+    if (v.custom_view && (v.eye - v.target).norm() <= 0)
+      r.fail("eye", "expected an eye away from the target");
+    v.half_height = r.number("half_height", 0, "m", Reader::NonNegative);
+    r.done();
+  }
   if (const toml::table* t = subTable(root, "measure", f)) {
     Reader r(*t, "measure", f);
     r.known({"type", "expected", "ramp_foot_x", "ramp_angle", "slide_onset"});

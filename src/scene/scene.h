@@ -99,6 +99,20 @@ struct Scene {
     bool vtk = true;
     double curve_interval = 0.01;  // (s)
   } output;
+  struct Render {
+    double fps = 0;         // frames per simulated second while running; 0 = no frames
+    double movie_fps = 25;  // playback rate of the movie (frames/s): fps / movie_fps = slow-down
+    std::string camera = "front";    // front | orifice | perspective
+    std::string color = "kind";      // kind | speed (m/s) | spin (rad/s)
+    double speed_max = 1;            // top of the colour bar (m/s for speed, rad/s for spin)
+    int width = 1280, height = 720;  // (px)
+    bool frames = false;             // also keep each frame as PNG (always when ffmpeg is missing)
+    double distance = 1.5;           // perspective camera distance (m)
+    double fov = 30;                 // perspective field of view (deg)
+    bool custom_view = false;        // eye and target given: they replace the preset's
+    Vec3 eye = Vec3::Zero(), target = Vec3::Zero();  // (m)
+    double half_height = 0;  // orthographic half height (m), 0 = the preset's
+  } render;
   MeasureSpec measure;                 // a calibration measurement ([measure]), if any
   std::vector<std::string> overrides;  // the --set assignments applied, for the log
 };
