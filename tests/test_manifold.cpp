@@ -300,3 +300,89 @@ TEST_CASE("sharp polyhedra: separating axes and a consistent clipped patch", "[m
     }
   }
 }
+
+TEST_CASE("sharp dice pairs: penetration depth and normal equal the Minkowski difference's",
+          "[manifold]") {
+  // An independent reference: the hull of all vertex differences a - b is the Minkowski
+  // difference A - B; the pair overlaps iff it holds the origin, and the penetration depth is
+  // the origin's distance to its nearest face, whose normal is the contact normal.
+  const DieKind kinds[] = {DieKind::D4, DieKind::D6, DieKind::D8, DieKind::D10, DieKind::D20};
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> u01(0, 1);
+  std::normal_distribution<double> g(0, 1);
+  auto randomQuat = [&] { return Quat(g(rng), g(rng), g(rng), g(rng)).normalized(); };
+  int tested = 0;
+  double worstDepth = 0, worstNormal = 0;
+  for (int ia = 0; ia < 5; ++ia)
+    for (int ib = ia; ib < 5; ++ib) {
+      const ConvexPolyhedron ca = sharpDie(kinds[ia], seedDie(kinds[ia]).volume);
+      const ConvexPolyhedron cb = sharpDie(kinds[ib], seedDie(kinds[ib]).volume);
+      for (int trial = 0; trial < 8; ++trial) {
+        const Quat qa = randomQuat(), qb = randomQuat();
+        const Vec3 dir = Vec3(g(rng), g(rng), g(rng)).normalized();
+        PosedPolyhedron A, B;
+        posePolyhedron(ca, 0, qa, Vec3::Zero(), A);
+        // Reference depth (negative: separated) and normal with B at s * dir.
+        auto ref = [&](double s, Vec3* normal, double* gap) {
+          PosedPolyhedron Bs;
+          posePolyhedron(cb, 0, qb, s * dir, Bs);
+          std::vector<Vec3> diff;
+          for (const Vec3& a : A.verts)
+            for (const Vec3& b : Bs.verts) diff.push_back(a - b);
+          const ConvexPolyhedron M = ConvexPolyhedron::fromPoints(diff);
+          double best = 1e300, second = 1e300;
+          for (const PolyFace& f : M.faces()) {
+            if (f.offset < best) {
+              second = best, best = f.offset;
+              if (normal) *normal = f.normal;
+            } else if (f.offset < second) {
+              second = f.offset;
+            }
+          }
+          if (gap) *gap = second - best;
+          return best;
+        };
+        // Exit distance along dir, then the distance that gives the wanted overlap.
+        double lo = 0, hi = 0.1;
+        for (int k = 0; k < 100; ++k)
+          ((ref(0.5 * (lo + hi), nullptr, nullptr) > 0) ? lo : hi) = 0.5 * (lo + hi);
+        const double exit = hi;
+        const double want = std::pow(10.0, -6 + u01(rng) * std::log10(500.0));
+        lo = exit - 0.004, hi = exit;
+        for (int k = 0; k < 100; ++k)
+          ((ref(0.5 * (lo + hi), nullptr, nullptr) > want) ? lo : hi) = 0.5 * (lo + hi);
+        const double s = 0.5 * (lo + hi);
+        Vec3 n;
+        double gap;
+        const double depth = ref(s, &n, &gap);
+        if (std::abs(depth - want) > 1e-10 * want + 1e-15) continue;  // not monotone here: skip
+        posePolyhedron(cb, 0, qb, s * dir, B);
+        std::vector<ContactPoint> pts;
+        sharpPairContacts(A, B, pts);
+        INFO(seedDie(kinds[ia]).name << " - " << seedDie(kinds[ib]).name << " trial " << trial
+                                     << ", overlap " << want << " m");
+        REQUIRE_FALSE(pts.empty());  // no missed contact
+        double deepest = -1e300;
+        Vec3 dn = Vec3::Zero();
+        for (const ContactPoint& p : pts) {
+          CHECK(p.depth >= -1e-12);  // every patch point is in both bodies' overlap
+          if (p.depth > deepest) deepest = p.depth, dn = p.normal;
+        }
+        worstDepth = std::max(worstDepth, std::abs(deepest - depth));
+        CHECK(std::abs(deepest - depth) < 1e-9);
+        if (gap > 1e-7) {  // a unique nearest face: the normal is defined
+          worstNormal = std::max(worstNormal, 1 - std::abs(dn.dot(n)));
+          CHECK(std::abs(dn.dot(n)) > 1 - 1e-9);
+        }
+        // Separated by the same amount: no spurious contact.
+        PosedPolyhedron Bout;
+        posePolyhedron(cb, 0, qb, (exit + want) * dir, Bout);
+        std::vector<ContactPoint> none;
+        sharpPairContacts(A, Bout, none);
+        CHECK(none.empty());
+        ++tested;
+      }
+    }
+  INFO("worst depth error " << worstDepth << " m, worst 1 - |n . n_ref| " << worstNormal);
+  CHECK(tested >= 100);  // of 120 configurations
+}

@@ -292,8 +292,12 @@ TEST_CASE("a snapshot reloads: the discharge from it matches the uninterrupted r
   CHECK(again.discharged == full.discharged);
   CHECK_THAT(again.open_time, WithinAbs(full.open_time, 1e-12));
   REQUIRE(again.curve.size() == full.curve.size());
-  // The restart carries positions, velocities, springs and forces to 17 digits.
-  CHECK_THAT(again.curve.back().t, WithinAbs(full.curve.back().t, 1e-9));
+  // The restart carries positions, velocities, springs and forces to 17 digits: the same
+  // particles leave at the same samples.
+  for (size_t k = 0; k < full.curve.size(); ++k) {
+    CHECK(again.curve[k].particles == full.curve[k].particles);
+    CHECK_THAT(again.curve[k].t, WithinAbs(full.curve[k].t, 1e-12));
+  }
   CHECK_THAT(again.flow_rate_mass, WithinRel(full.flow_rate_mass, 1e-6));
   // Another scene's snapshot is refused.
   BuiltScene b3;

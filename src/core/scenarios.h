@@ -1,4 +1,4 @@
-// Built-in scenes used by the benchmarks and the tests until scene files exist (issue 4):
+// Built-in scenes for `facet bench heap|spheres` and the tests (scene files are in scenes/):
 // the seed study's dice and sphere materials and a box or slice to hold them.
 #pragma once
 #include <cstdint>
