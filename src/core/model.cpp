@@ -228,13 +228,19 @@ void Model::finalize(double impact_speed) {
   stability_.dt_critical = dtc;
   stability_.contact_time = tc;
   stability_.steps_per_contact = tc / options.dt;
+  for (const Body& b : bodies)
+    if (b.kind != BodyKind::Dynamic && shapes[b.shape].type == ShapeType::Polyhedron)
+      stability_.thinnest_wall =
+          std::min(stability_.thinnest_wall,
+                   shapes[b.shape].thin ? 0.0 : 2 * shapes[b.shape].core.inradius());
   if (dtc < 1e300 && options.dt > dtc) {
     std::ostringstream s;
     s << "time step dt = " << options.dt << " s exceeds the stability limit " << dtc
       << " s of the stiffest, lightest "
       << "contact, " << stability_.limiting << "; use dt <= " << dtc << " s (contact time " << tc
       << " s)";
-    throw ModelError(s.str());
+    if (!options.allow_unstable) throw ModelError(s.str());
+    stability_.warnings.push_back(s.str() + " (allowed: allow_unstable)");
   }
   if (tc < 1e300 && stability_.steps_per_contact < 20) {
     std::ostringstream s;

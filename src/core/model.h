@@ -94,6 +94,15 @@ struct Options {
   double broadphase_margin = 5e-4;    // AABB fattening for the broadphase (m)
   double energy_guard_slack = 0.05;   // allowed relative energy gain before stopping
   int guard_every = 100;              // steps between energy checks
+  // One contact point per pair (the deepest) instead of the full patch: the cheap model
+  // that a study compares against; it lets resting faces rock.
+  bool single_point = false;
+  // Run a time step above the stability limit (a warning, not an error): for studies of
+  // where methods fail. The guards still stop a blow-up.
+  bool allow_unstable = false;
+  // Stop when a particle moves more than this fraction of the smaller of its own size and
+  // the thinnest wall in one step: beyond it, it can pass through a wall unseen.
+  double max_step_fraction = 0.5;
 };
 
 // Numbers derived from the model when it is built (the stability guard).
@@ -101,6 +110,7 @@ struct StabilityInfo {
   double dt_critical = 0;        // largest stable step (s)
   double contact_time = 0;       // shortest contact duration (s)
   double steps_per_contact = 0;  // contact_time / dt
+  double thinnest_wall = 1e300;  // thickness of the thinnest polyhedral wall (m); 0 for a triangle
   std::string limiting;          // which pair and why
   std::vector<std::string> warnings;
 };

@@ -266,6 +266,13 @@ void Simulator::detectPair(int a, int b, const Vec3* dir) {
       roundedPairContacts(A, B, n.squaredNorm() > 0 ? n : Vec3::UnitZ(), extra_, points_);
     }
   }
+  if (model_.options.single_point && static_cast<int>(points_.size()) - first > 1) {
+    int deep = first;
+    for (int k = first + 1; k < static_cast<int>(points_.size()); ++k)
+      if (points_[k].depth > points_[deep].depth) deep = k;
+    points_[first] = points_[deep];
+    points_.resize(first + 1);
+  }
   const int count = static_cast<int>(points_.size()) - first;
   if (count > 0) {
     pairs_.push_back({a, b, first, count});
@@ -602,6 +609,7 @@ void Simulator::step() {
   }
   {
     StageTimer t(times_.integration, timing_);
+    checkStepLength();
     halfKick();  // v(t + dt/2), L(t + dt/2) from the forces at t
     drift();     // x(t + dt), q(t + dt)
     state_.time += dt;
@@ -629,6 +637,27 @@ void Simulator::step() {
 void Simulator::run(double duration) {
   const double t_end = state_.time + duration;
   while (state_.time < t_end - 0.5 * model_.options.dt) step();
+}
+
+void Simulator::checkStepLength() const {
+  // A step longer than a fraction of the particle or the thinnest wall can jump a wall:
+  // checked before each step moves anything.
+  const Options& opt = model_.options;
+  const double wall = model_.stability().thinnest_wall;
+  for (size_t i = 0; i < model_.bodies.size(); ++i) {
+    if (!moves(i)) continue;
+    const double reach = opt.max_step_fraction * std::min(size_[i], wall > 0 ? wall : 1e300);
+    const double step = state_.v[i].norm() * opt.dt;
+    if (step > reach) {
+      std::ostringstream s;
+      s << "blow-up at t = " << state_.time << " s (step " << state_.step << "): body " << i << " ("
+        << model_.shapes[model_.bodies[i].shape].name << ") moves " << step << " m in one step at "
+        << state_.v[i].norm() << " m/s, more than " << reach
+        << " m (max_step_fraction of the smaller of its size and the thinnest wall, "
+        << (wall < 1e300 ? wall : size_[i]) << " m): it could pass through a wall unseen";
+      throw BlowUpError(s.str());
+    }
+  }
 }
 
 void Simulator::checkGuards() {

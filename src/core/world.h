@@ -86,6 +86,7 @@ class Simulator {
   void contactForces();
   void bodyForces();
   void checkGuards();
+  void checkStepLength() const;
   bool moves(size_t i) const {
     return model_.bodies[i].kind == BodyKind::Dynamic && state_.active[i];
   }

@@ -360,7 +360,12 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
 
   if (const toml::table* t = subTable(root, "method", f)) {
     Reader r(*t, "method", f);
-    r.known({"patch_law", "friction", "max_overlap_fraction", "broadphase_margin"});
+    r.known({"patch_law", "friction", "max_overlap_fraction", "broadphase_margin", "contact_points",
+             "allow_unstable", "max_step_fraction"});
+    sc.options.single_point = r.text("contact_points", "patch", {"patch", "deepest"}) == "deepest";
+    sc.options.allow_unstable = r.flag("allow_unstable", false);
+    sc.options.max_step_fraction =
+        r.number("max_step_fraction", 0.5, "(of the particle or wall size)", Reader::Fraction);
     const std::string law = r.text("patch_law", "area", {"point", "area"});
     sc.options.patch_law = law == "point" ? PatchLaw::PerPoint : PatchLaw::Area;
     const std::string fr = r.text("friction", "pair", {"pair", "pair_deepest", "point"});
@@ -368,7 +373,7 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
                                : fr == "pair_deepest" ? FrictionMode::PerPairDeepest
                                                       : FrictionMode::PerPoint;
     sc.options.max_overlap_fraction =
-        r.number("max_overlap_fraction", 0.2, "(of the particle size)", Reader::Fraction);
+        r.number("max_overlap_fraction", 0.2, "(of the particle size)", Reader::Positive);
     sc.options.broadphase_margin = r.number("broadphase_margin", 5e-4, "m", Reader::Positive);
     r.done();
   } else {

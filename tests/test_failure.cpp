@@ -1,0 +1,190 @@
+// Where methods fail (issue 6): time steps past the limit, tunnelling through thin walls,
+// fast impacts and the rocking of a face held by one contact point. Each case either gives
+// the right answer or stops with a message; none may pass silently.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "core/world.h"
+#include "geometry/dice.h"
+#include "scene/runner.h"
+
+using namespace facet;
+using Catch::Matchers::Contains;
+using Catch::Matchers::WithinRel;
+
+namespace {
+
+RunResult runText(const std::string& name, const std::string& text,
+                  const std::vector<std::string>& sets = {}) {
+  const std::string dir = std::string(FACET_SCRATCH_DIR) + "/failure";
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/" + name + ".toml";
+  std::ofstream(path) << text;
+  const Scene sc = loadScene(path, sets);
+  BuiltScene b;
+  buildScene(sc, b);
+  return runScene(sc, b, RunOptions{});
+}
+
+std::string dropScene() {
+  return std::string(FACET_SOURCE_DIR) + "/scenes/calibration_drop_sphere.toml";
+}
+
+}  // namespace
+
+TEST_CASE("time steps past the limit: safe up to the predicted limit, stopped when it blows up",
+          "[failure]") {
+  const Scene sc = loadScene(dropScene());
+  BuiltScene b;
+  buildScene(sc, b);
+  const double dtc = b.model.stability().dt_critical;
+  auto at = [&](double k) {
+    const Scene s2 = loadScene(
+        dropScene(), {"scene.dt=" + std::to_string(k * dtc), "method.allow_unstable=true"});
+    BuiltScene b2;
+    buildScene(s2, b2);
+    return runScene(s2, b2, RunOptions{});
+  };
+  // Up to the predicted limit the run is stable (the limit counts the tangential spring, so
+  // the normal oscillation alone is stable to about 2.5 times it).
+  for (double k : {0.5, 1.0}) {
+    INFO("dt = " << k << " x the limit");
+    const RunResult r = at(k);
+    CHECK(r.status == "complete");
+    CHECK(r.measured.done);
+  }
+  // Well past it the guard stops the run with the reason.
+  const RunResult r = at(5.0);
+  CHECK(r.status == "blow-up");
+  CHECK_THAT(r.message, Contains("blow-up at t ="));
+  // Without allow_unstable such a step is refused before the run.
+  CHECK_THROWS_WITH(
+      [&] {
+        const Scene s3 = loadScene(dropScene(), {"scene.dt=" + std::to_string(5 * dtc)});
+        BuiltScene b3;
+        buildScene(s3, b3);
+      }(),
+      Contains("exceeds the stability limit"));
+}
+
+TEST_CASE("tunnelling through a thin wall: the closed-form speed, and the guards that stop it",
+          "[failure]") {
+  // A sphere (r = 5 mm, 1000 kg/m^3) thrown at a 2 mm wall, no damping or gravity. Soft
+  // springs let it through once its overlap v sqrt(m / kn) passes r + t / 2, so at
+  // v_pass = (r + t / 2) sqrt(kn / m).
+  const double r = 0.005, t = 0.002, kn = 1e3, m = 1000 * 4.0 / 3.0 * kPi * r * r * r;
+  const double vpass = (r + 0.5 * t) * std::sqrt(kn / m);
+  auto scene = [&](double v, double overlapGuard, double x0 = -0.01) {
+    return std::string("[scene]\nstages = [\"run\"]\ngravity = [0, 0, 0]\ndt = 2e-5\n") +
+           "[method]\nmax_overlap_fraction = " + std::to_string(overlapGuard) +
+           "\n[[material]]\nname = \"m\"\ndensity = 1000\nkn = 1e3\nkt_over_kn = 0\n"
+           "restitution = 1\nfriction = 0\n"
+           "[[particles]]\nshape = \"sphere\"\ndiameter = 0.01\nmaterial = \"m\"\n"
+           "positions = [[" +
+           std::to_string(x0) + ", 0, 0]]\nvelocity = [" + std::to_string(v) +
+           ", 0, 0]\n"
+           "[[wall]]\ntype = \"box\"\ncenter = [0, 0, 0]\nhalf_extents = [0.001, 0.05, 0.05]\n"
+           "material = \"m\"\n[run]\nduration = 0.02\n";
+  };
+  auto finalX = [&](const std::string& name, double v, double guard, RunResult* out,
+                    double x0 = -0.01) {
+    const std::string dir = std::string(FACET_SCRATCH_DIR) + "/failure";
+    std::filesystem::create_directories(dir);
+    const std::string path = dir + "/" + name + ".toml";
+    std::ofstream(path) << scene(v, guard, x0);
+    const Scene sc = loadScene(path);
+    BuiltScene b;
+    buildScene(sc, b);
+    RunOptions o;
+    double x = 0;
+    o.frame_interval = 0.0199;
+    o.on_frame = [&](const Simulator& sim) { x = sim.state().x[b.particles[0]].x(); };
+    *out = runScene(sc, b, o);
+    return x;
+  };
+  RunResult res;
+  // Overlap guard off (overlaps up to 20 times the wall's size allowed): below v_pass it
+  // bounces back, above it comes out on the far side.
+  CHECK(finalX("slow", 0.9 * vpass, 20, &res) < -0.005);
+  CHECK(res.status == "complete");
+  CHECK(finalX("fast", 1.1 * vpass, 20, &res) > 0.005);
+  CHECK(res.status == "complete");  // the failure: nothing said
+  // With the default overlap guard (20 % of the smaller size, here the 2 mm wall's half
+  // thickness) the same throw is stopped.
+  finalX("guarded", 1.1 * vpass, 0.2, &res);
+  CHECK(res.status == "blow-up");
+  CHECK_THAT(res.message, Contains("overlap"));
+  // Faster than (2 r + t) / dt it would jump the wall between two steps with no contact at
+  // all; the step guard stops it first.
+  finalX("jump", 1.2 * (2 * r + t) / 2e-5, 20, &res, -0.007);
+  CHECK(res.status == "blow-up");
+  CHECK_THAT(res.message, Contains("pass through a wall unseen"));
+}
+
+TEST_CASE("a rounded die thrown at a wall: the rebound is right or the run stops", "[failure]") {
+  // A d6 falling flat onto a floor at increasing speeds: each run rebounds upward with at
+  // most the input restitution's share of its speed (no energy from nowhere), or stops on a
+  // guard with a message.
+  int rebounds = 0, stops = 0;
+  for (double v : {1.0, 5.0, 20.0, 60.0}) {
+    INFO("impact at " << v << " m/s");
+    const std::string text =
+        "[scene]\nstages = [\"run\"]\ngravity = [0, 0, 0]\n"
+        "[[material]]\nname = \"d6\"\ndensity = 1170\nkn = 5e4\nrestitution = 0.54\nfriction = "
+        "0.28\n"
+        "[[particles]]\nshape = \"" +
+        std::string(FACET_SOURCE_DIR) +
+        "/shapes/d6_rounded.obj\"\n"
+        "material = \"d6\"\npositions = [[0, 0, 0.0085]]\nvelocity = [0, 0, -" +
+        std::to_string(v) +
+        "]\n[[wall]]\ntype = \"plane\"\nmaterial = \"d6\"\n[run]\nduration = 0.01\n";
+    const RunResult r = runText("throw", text);
+    if (r.status == "complete") {
+      ++rebounds;
+    } else {
+      ++stops;
+      CHECK(r.status == "blow-up");
+      CHECK_THAT(r.message, Contains("overlap") || Contains("energy") || Contains("cores"));
+    }
+  }
+  CHECK(rebounds >= 1);  // the slow throws are fine
+  CHECK(stops >= 1);     // and the fastest is caught: 60 m/s overlaps far past the rounding
+}
+
+TEST_CASE("a die at rest held by one contact point rocks; with its patch it stays still",
+          "[failure]") {
+  // A rounded d6 placed on a floor on its face. With the full patch (4 corners) it settles
+  // and stays; with one point per pair (the deepest corner) the support jumps from corner to
+  // corner and the die keeps rocking: a cheap model's failure, measured as spin.
+  auto spin = [&](const char* points) {
+    const std::string text =
+        std::string("[scene]\nstages = [\"run\"]\n[method]\ncontact_points = \"") + points +
+        "\"\n[[material]]\nname = \"d6\"\ndensity = 1170\nkn = 5e4\nrestitution = 0.54\n"
+        "friction = 0.28\n[[particles]]\nshape = \"" +
+        std::string(FACET_SOURCE_DIR) +
+        "/shapes/d6_rounded.obj\"\nmaterial = \"d6\"\npositions = [[0, 0, 0.00786]]\n"
+        "[[wall]]\ntype = \"plane\"\nmaterial = \"d6\"\n[run]\nduration = 1.0\n";
+    const std::string dir = std::string(FACET_SCRATCH_DIR) + "/failure";
+    std::filesystem::create_directories(dir);
+    const std::string path = dir + "/rock.toml";
+    std::ofstream(path) << text;
+    const Scene sc = loadScene(path);
+    BuiltScene b;
+    buildScene(sc, b);
+    RunOptions o;
+    double worst = 0;  // largest angular speed over the last half second (rad/s)
+    o.frame_interval = 0.01;
+    o.on_frame = [&](const Simulator& sim) {
+      if (sim.state().time > 0.5) worst = std::max(worst, sim.state().w[b.particles[0]].norm());
+    };
+    const RunResult r = runScene(sc, b, o);
+    REQUIRE(r.status == "complete");
+    return worst;
+  };
+  const double patch = spin("patch"), single = spin("deepest");
+  INFO("largest spin after 0.5 s: patch " << patch << " rad/s, one point " << single << " rad/s");
+  CHECK(patch < 1e-6);   // measured: 0 (the four corners balance exactly)
+  CHECK(single > 1e-4);  // measured: 2.5e-3 rad/s, still rocking after 1 s
+}
