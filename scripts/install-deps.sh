@@ -9,7 +9,8 @@ PACKAGES=(
   libassimp-dev
   libosmesa6-dev libpng-dev ffmpeg
   catch2
-  libtomlplusplus-dev nlohmann-json3-dev
+  libtomlplusplus-dev
+  python3 python3-matplotlib
 )
 if [ "$(id -u)" -ne 0 ]; then
   echo "install-deps.sh: must run as root (it calls apt-get)" >&2

@@ -188,3 +188,48 @@ TEST_CASE("a die at rest held by one contact point rocks; with its patch it stay
   CHECK(patch < 1e-6);   // measured: 0 (the four corners balance exactly)
   CHECK(single > 1e-4);  // measured: 2.5e-3 rad/s, still rocking after 1 s
 }
+
+TEST_CASE("a stack at rest: no creep and no energy drift over a long settle", "[failure]") {
+  // Three rounded d6 stacked face on face on a floor, left for 2 s. Static friction and the
+  // patch hold them: the top die's position changes by under a micrometre after the first
+  // 0.2 s, and the kinetic energy stays at round-off (no pumping from the contact law).
+  const double h = 2 * 0.00785;  // the die's height across faces (m)
+  std::string pos;
+  for (int k = 0; k < 3; ++k)
+    pos += (k ? ", " : "") + std::string("[0, 0, ") +
+           std::to_string(0.5 * h + k * h + 2e-6 * (k + 1)) + "]";
+  const std::string text =
+      "[scene]\nstages = [\"run\"]\n[[material]]\nname = \"d6\"\ndensity = 1170\nkn = 5e4\n"
+      "restitution = 0.54\nfriction = 0.28\n[[particles]]\nshape = \"" +
+      std::string(FACET_SOURCE_DIR) +
+      "/shapes/d6_rounded.obj\"\nmaterial = \"d6\"\ncount = 3\n"
+      "positions = [" +
+      pos +
+      "]\n[[wall]]\ntype = \"plane\"\nmaterial = \"d6\"\n"
+      "[run]\nduration = 2.0\n";
+  const std::string dir = std::string(FACET_SCRATCH_DIR) + "/failure";
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/stack.toml";
+  std::ofstream(path) << text;
+  const Scene sc = loadScene(path);
+  BuiltScene b;
+  buildScene(sc, b);
+  RunOptions o;
+  Vec3 at02 = Vec3::Zero(), last = Vec3::Zero();
+  double keMax = 0;
+  o.frame_interval = 0.01;
+  o.on_frame = [&](const Simulator& sim) {
+    const Vec3 x = sim.state().x[b.particles[2]];
+    if (std::abs(sim.state().time - 0.2) < 0.005) at02 = x;
+    if (sim.state().time > 0.2) keMax = std::max(keMax, sim.kineticEnergy());
+    last = x;
+  };
+  const RunResult r = runScene(sc, b, o);
+  REQUIRE(r.status == "complete");
+  INFO("top die moved " << (last - at02).norm() << " m after 0.2 s; largest kinetic energy "
+                        << keMax << " J");
+  CHECK((last - at02).norm() < 1e-6);
+  CHECK(keMax < 1e-12);
+  // It rests at the height the springs give: three faces' weights on the lowest contact.
+  CHECK(std::abs(last.z() - 2.5 * h) < 1e-3);
+}

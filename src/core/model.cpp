@@ -242,6 +242,28 @@ void Model::finalize(double impact_speed) {
     if (!options.allow_unstable) throw ModelError(s.str());
     stability_.warnings.push_back(s.str() + " (allowed: allow_unstable)");
   }
+  if (tc < 1e300 && stability_.steps_per_contact > 200) {
+    std::ostringstream s;
+    s << stability_.steps_per_contact << " steps per contact (dt " << options.dt
+      << " s): more than 200 buy no accuracy; the drop-test study "
+         "(scenes/studies/drop_sphere_dt.toml) has e within 0.15 % from 50 steps";
+    stability_.warnings.push_back(s.str());
+  }
+  for (const Body& b : bodies) {
+    const Shape& sh = shapes[b.shape];
+    if (b.kind == BodyKind::Dynamic && sh.type == ShapeType::Polyhedron && sh.radius == 0) {
+      stability_.warnings.push_back(
+          "sharp particles ('" + sh.name +
+          "', no rounding): in the small-hopper study (scenes/studies/small_hopper_methods.toml) "
+          "sharp cubes overlapped past the guards and gained energy at the study's stiffness; "
+          "a rounding radius of about 1 mm, as real dice have, keeps them stable");
+      break;
+    }
+  }
+  if (has_poly_ && options.single_point)
+    stability_.warnings.push_back(
+        "contact_points = \"deepest\": one point per pair lets a resting face rock "
+        "(tests/test_failure.cpp) and is not the study's multi-point model");
   if (tc < 1e300 && stability_.steps_per_contact < 20) {
     std::ostringstream s;
     s << "only " << stability_.steps_per_contact << " steps per contact (contact time " << tc
