@@ -32,6 +32,7 @@ add_library(facet_core STATIC
   src/collision/sphere_contacts.cpp
   src/collision/patch.cpp
   src/collision/bullet_world.cpp
+  src/collision/bullet_dynamics.cpp
   src/contact/materials.cpp
   src/contact/laws.cpp
   src/contact/restitution.cpp

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "collision/bullet_dynamics.h"
 #include "core/scenarios.h"
 #include "core/world.h"
 #include "scene/runner.h"
@@ -105,13 +106,79 @@ int benchHopper(int argc, char** argv) {
   return 0;
 }
 
+// Bullet's own rigid-body dynamics on a scene with fixed starting positions (the calibration
+// scenes), at several time steps, against facet's run of the same scene.
+int benchBaseline(int argc, char** argv) {
+  std::string path;
+  std::vector<std::string> sets;
+  std::vector<double> dts;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--set" && i + 1 < argc)
+      sets.push_back(argv[++i]);
+    else if (a == "--dt" && i + 1 < argc)
+      dts.push_back(parseNumber(a, argv[++i], "a time step in s"));
+    else if (!a.empty() && a[0] != '-' && path.empty())
+      path = a;
+    else
+      throw std::runtime_error("unknown option '" + a +
+                               "' (expected SCENE [--dt S ...] [--set K=V])");
+  }
+  if (path.empty()) throw std::runtime_error("usage: facet bench baseline SCENE.toml [--dt S ...]");
+  if (dts.empty()) dts = {1.0 / 60, 1.0 / 240, 1e-3, 1e-4};
+  const Scene sc = loadScene(path, sets);
+  if (sc.measure.type.empty())
+    throw std::runtime_error(path + ": the baseline compares a [measure]; this scene has none");
+  BuiltScene b;
+  buildScene(sc, b);
+  for (const Body& body : b.model.bodies)
+    if (body.kind == BodyKind::Kinematic)
+      throw std::runtime_error(path + ": moving walls are not part of the baseline");
+  Simulator sim(b.model);
+  for (int i : b.particles) {
+    const ParticleSet& p = sc.particles[b.set_of[i]];
+    if (p.positions.empty())
+      throw std::runtime_error(path + ": the baseline needs particles with positions (no fill)");
+    sim.activate(i, b.model.bodies[i].x0, b.model.bodies[i].q0, p.velocity, p.spin);
+  }
+  const State start = sim.state();
+  std::printf("facet bench baseline: %s, %s (the input it should recover: %.4g)\n", sc.name.c_str(),
+              sc.measure.type.c_str(), sc.measure.expected);
+  std::printf("  %-34s %12s %10s %10s %10s\n", "method", "dt (s)", "steps", "value", "error");
+  auto row = [&](const std::string& what, double dt, long steps, const MeasureResult& m) {
+    if (m.done)
+      std::printf("  %-34s %12.3g %10ld %10.4g %9.1f%%\n", what.c_str(), dt, steps, m.value,
+                  100 * (m.value / m.expected - 1));
+    else
+      std::printf("  %-34s %12.3g %10ld %10s %10s\n", what.c_str(), dt, steps, "none", "-");
+  };
+  for (double dt : dts) {
+    BulletDynamics bd(b.model, start);
+    Measurement meas(sc.measure, sc, b);
+    State st = start;
+    long steps = 0;
+    while (bd.time() < sc.run.duration) {
+      bd.step(dt);
+      ++steps;
+      bd.read(st);
+      if (meas.observe(b.model, st)) break;
+    }
+    row("Bullet impulse solver", dt, steps, meas.finish(b.model, st));
+  }
+  const RunResult r = runScene(sc, b, RunOptions{});
+  row("facet DEM (" + std::string(sc.dt_auto ? "auto dt" : "scene dt") + ")", r.dt, r.steps,
+      r.measured);
+  return 0;
+}
+
 int bench(int argc, char** argv) {
   if (argc < 1) {
-    std::cerr << "facet bench: expected 'heap', 'spheres' or 'hopper'\n";
+    std::cerr << "facet bench: expected 'heap', 'spheres', 'hopper', 'baseline' or 'render'\n";
     return 2;
   }
   const std::string which = argv[0];
   if (which == "hopper") return benchHopper(argc - 1, argv + 1);
+  if (which == "baseline") return benchBaseline(argc - 1, argv + 1);
   const int measure = 2000;
   Model model;
   int first = 0;

@@ -25,6 +25,8 @@ void usage(std::ostream& o) {
        "x1,z1,x2,z2]\n"
        "                        PNG frames, a movie or a side-by-side with a photo from snapshots\n"
        "  facet bench render    frames per second at 1280x720 for 322 dice\n"
+       "  facet bench baseline SCENE.toml [--dt S ...]  Bullet's own impulse solver on a\n"
+       "                        calibration scene, against facet\n"
        "  facet shapes [--out DIR]  regenerate the shape library (default shapes/)\n"
        "  facet info FILE|sphere|disc [--scale S] [--rounding R] [--volume V | --edge L |\n"
        "             --diameter D | --size-scale F] [--thickness T] [--density RHO]\n"

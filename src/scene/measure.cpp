@@ -5,7 +5,8 @@
 #include <cstdio>
 #include <vector>
 
-#include "core/world.h"
+#include "core/model.h"
+#include "core/state.h"
 #include "scene/scene.h"
 
 namespace facet {
@@ -37,9 +38,8 @@ Measurement::Measurement(const MeasureSpec& spec, const Scene& scene, const Buil
   if (spec.type == "repose") out_.quantity = "angle of repose (deg)";
 }
 
-void Measurement::begin(const Simulator& sim) {
+void Measurement::begin(const Model& m, const State& st) {
   begun_ = true;
-  const Model& m = sim.model();
   body_ = built_.particles.empty() ? -1 : built_.particles[0];
   for (size_t i = 0; i < m.bodies.size(); ++i) {
     const Body& b = m.bodies[i];
@@ -51,18 +51,17 @@ void Measurement::begin(const Simulator& sim) {
   }
   if (body_ < 0) return;
   const Shape& s = m.shapes[m.bodies[body_].shape];
-  rest_ = restHeight(s, sim.state().q[body_]);
-  z0_ = sim.state().x[body_].z();
-  x0_ = sim.state().x[body_].x();
+  rest_ = restHeight(s, st.q[body_]);
+  z0_ = st.x[body_].z();
+  x0_ = st.x[body_].x();
   if (spec_.type == "slide" && wall_ >= 0)
     start_tilt_ = std::acos(std::clamp((m.bodies[wall_].q0 * Vec3::UnitZ()).z(), -1.0, 1.0));
 }
 
-bool Measurement::observe(const Simulator& sim) {
+bool Measurement::observe(const Model& model, const State& st) {
   if (!active() || out_.done) return out_.done;
-  if (!begun_) begin(sim);
+  if (!begun_) begin(model, st);
   if (body_ < 0 || wall_ < 0) return false;
-  const State& st = sim.state();
   const Vec3& x = st.x[body_];
   const Vec3& v = st.v[body_];
   if (spec_.type == "rebound") {
@@ -82,7 +81,7 @@ bool Measurement::observe(const Simulator& sim) {
       }
     }
   } else if (spec_.type == "slide") {
-    const Body& w = sim.model().bodies[wall_];
+    const Body& w = model.bodies[wall_];
     const double t = st.time;
     if (t < w.motion.t_start) return false;
     // Position in the tilting plane's frame; its in-plane change from the start of tilting.
@@ -126,13 +125,12 @@ bool Measurement::observe(const Simulator& sim) {
   return out_.done;
 }
 
-MeasureResult Measurement::finish(const Simulator& sim) {
+MeasureResult Measurement::finish(const Model& m, const State& st) {
   if (!active()) return out_;
-  if (!begun_) begin(sim);
+  if (!begun_) begin(m, st);
   if (spec_.type == "repose" && scene_.hopper.enabled) {
     // The heaps on both sides of the orifice: the tops of the particles left, in bins one
     // particle wide, fitted with a line from the orifice's edge to the side wall.
-    const Model& m = sim.model();
     const HopperSpec& h = scene_.hopper;
     double d = 0;
     int n = 0;
@@ -144,8 +142,8 @@ MeasureResult Measurement::finish(const Simulator& sim) {
     for (int side : {-1, 1}) {
       std::vector<double> top(bins, -1e300);
       for (int i : built_.particles) {
-        if (!sim.active(i)) continue;
-        const Vec3& x = sim.state().x[i];
+        if (!st.active[i]) continue;
+        const Vec3& x = st.x[i];
         const double u = side * x.x();
         if (u < lo || u >= hi) continue;
         const int k = std::min(bins - 1, static_cast<int>((u - lo) / (hi - lo) * bins));

@@ -10,7 +10,8 @@
 
 namespace facet {
 
-class Simulator;
+class Model;
+struct State;
 struct BuiltScene;
 struct Scene;
 
@@ -35,13 +36,13 @@ class Measurement {
  public:
   Measurement(const MeasureSpec& spec, const Scene& scene, const BuiltScene& built);
   // Called after every step; true once the measurement has its answer (the stage may end).
-  bool observe(const Simulator& sim);
+  bool observe(const Model& model, const State& state);
   // Called at the end of the run (the repose heaps are measured here).
-  MeasureResult finish(const Simulator& sim);
+  MeasureResult finish(const Model& model, const State& state);
   bool active() const { return !spec_.type.empty(); }
 
  private:
-  void begin(const Simulator& sim);
+  void begin(const Model& model, const State& state);
   MeasureSpec spec_;
   const Scene& scene_;
   const BuiltScene& built_;

@@ -113,7 +113,7 @@ class Runner {
                    ", t = " + fmt("%.6g", sim_.state().time) + " s)";
     }
     r_.stage = stage_;
-    r_.measured = measure_.finish(sim_);
+    r_.measured = measure_.finish(sim_.model(), sim_.state());
     r_.sim_time = sim_.state().time;
     r_.wall_time = std::chrono::duration<double>(Clock::now() - start_).count();
     finishDischargeNumbers();
@@ -204,7 +204,7 @@ class Runner {
   void step() {
     sim_.step();
     ++r_.steps;
-    measure_.observe(sim_);
+    measure_.observe(sim_.model(), sim_.state());
     if (opt_.on_frame && opt_.frame_interval > 0 &&
         sim_.state().time >= next_frame_ - 0.5 * r_.dt) {
       const auto w0 = Clock::now();
@@ -452,7 +452,7 @@ class Runner {
   void plainRun() {
     while (sim_.state().time - stage_t0_ < sc_.run.duration - 0.5 * r_.dt) {
       step();
-      if (measure_.active() && measure_.observe(sim_)) break;
+      if (measure_.active() && measure_.observe(sim_.model(), sim_.state())) break;
       progress("running", sc_.run.duration);
     }
   }

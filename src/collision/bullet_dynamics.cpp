@@ -1,0 +1,122 @@
+#include "collision/bullet_dynamics.h"
+
+#include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
+#include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <BulletCollision/CollisionShapes/btSphereShape.h>
+#include <BulletCollision/CollisionShapes/btStaticPlaneShape.h>
+#include <BulletCollision/NarrowPhaseCollision/btPersistentManifold.h>
+#include <BulletDynamics/ConstraintSolver/btSequentialImpulseConstraintSolver.h>
+#include <BulletDynamics/Dynamics/btDiscreteDynamicsWorld.h>
+#include <BulletDynamics/Dynamics/btRigidBody.h>
+#include <LinearMath/btDefaultMotionState.h>
+
+#include <vector>
+
+namespace facet {
+namespace {
+
+btVector3 bt(const Vec3& v) {
+  return btVector3(v.x(), v.y(), v.z());
+}
+Vec3 fromBt(const btVector3& v) {
+  return Vec3(v.x(), v.y(), v.z());
+}
+
+}  // namespace
+
+struct BulletDynamics::Impl {
+  const Model& model;
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btDefaultMotionState>> motions;
+  std::vector<std::unique_ptr<btRigidBody>> bodies;  // per model body (null if none)
+  explicit Impl(const Model& m) : model(m) {}
+  ~Impl() {
+    for (auto& b : bodies)
+      if (b) world.removeRigidBody(b.get());
+  }
+};
+
+BulletDynamics::BulletDynamics(const Model& model, const State& start) : impl_(new Impl(model)) {
+  // Bullet's own defaults, as a newcomer gets them (facet's collision adapter tunes these
+  // process-wide globals for centimetre particles; a facet Simulator made later sets them
+  // again).
+  gContactBreakingThreshold = 0.02;
+  gDbvtMargin = 0.05;
+  Impl& I = *impl_;
+  I.world.setGravity(bt(model.options.gravity));
+  I.bodies.resize(model.bodies.size());
+  for (size_t i = 0; i < model.bodies.size(); ++i) {
+    const Body& b = model.bodies[i];
+    if (i < start.active.size() && !start.active[i]) continue;
+    const Shape& s = model.shapes[b.shape];
+    std::unique_ptr<btCollisionShape> shape;
+    Vec3 x = start.x[i];
+    Quat q = start.q[i];
+    if (s.type == ShapeType::Sphere) {
+      shape = std::make_unique<btSphereShape>(s.radius);
+    } else if (s.type == ShapeType::Plane) {
+      const Vec3 n = q * Vec3::UnitZ();
+      shape = std::make_unique<btStaticPlaneShape>(bt(n), n.dot(x));
+      x = Vec3::Zero();
+      q = Quat::Identity();
+    } else {
+      // The rounded polyhedron as Bullet models it: the core's hull with margin = rounding.
+      auto hull = std::make_unique<btConvexHullShape>();
+      hull->setMargin(s.radius > 0 ? s.radius : 1e-4);
+      for (const Vec3& v : s.core.verts()) hull->addPoint(bt(v), false);
+      hull->recalcLocalAabb();
+      shape = std::move(hull);
+    }
+    const bool dynamic = b.kind == BodyKind::Dynamic;
+    const btScalar mass = dynamic ? b.mass : 0;
+    const btVector3 inertia = dynamic ? bt(b.inertia) : btVector3(0, 0, 0);
+    btTransform t(btQuaternion(q.x(), q.y(), q.z(), q.w()), bt(x));
+    auto motion = std::make_unique<btDefaultMotionState>(t);
+    btRigidBody::btRigidBodyConstructionInfo info(mass, motion.get(), shape.get(), inertia);
+    const Material& mat = model.materials[b.material];
+    info.m_restitution = dynamic ? mat.restitution : 1.0;
+    info.m_friction = dynamic ? mat.friction : 1.0;
+    info.m_rollingFriction = dynamic ? mat.rolling : 1.0;
+    auto body = std::make_unique<btRigidBody>(info);
+    if (dynamic) {
+      body->setLinearVelocity(bt(start.v[i]));
+      if (i < start.w.size()) body->setAngularVelocity(bt(start.w[i]));
+      body->setActivationState(DISABLE_DEACTIVATION);
+    }
+    I.world.addRigidBody(body.get());
+    I.shapes.push_back(std::move(shape));
+    I.motions.push_back(std::move(motion));
+    I.bodies[i] = std::move(body);
+  }
+}
+
+BulletDynamics::~BulletDynamics() = default;
+
+void BulletDynamics::step(double dt) {
+  impl_->world.stepSimulation(dt, 0);  // one fixed step of dt, no substepping
+  time_ += dt;
+}
+
+void BulletDynamics::read(State& out) const {
+  const Model& m = impl_->model;
+  out.time = time_;
+  for (size_t i = 0; i < m.bodies.size(); ++i) {
+    const btRigidBody* b = impl_->bodies[i].get();
+    if (!b || m.bodies[i].kind != BodyKind::Dynamic) continue;
+    const btTransform& t = b->getCenterOfMassTransform();
+    out.x[i] = fromBt(t.getOrigin());
+    const btQuaternion r = t.getRotation();
+    out.q[i] = Quat(r.w(), r.x(), r.y(), r.z());
+    out.v[i] = fromBt(b->getLinearVelocity());
+    out.w[i] = fromBt(b->getAngularVelocity());
+  }
+}
+
+}  // namespace facet
