@@ -233,3 +233,50 @@ TEST_CASE("a stack at rest: no creep and no energy drift over a long settle", "[
   // It rests at the height the springs give: three faces' weights on the lowest contact.
   CHECK(std::abs(last.z() - 2.5 * h) < 1e-3);
 }
+
+TEST_CASE("a tetrahedron landing on a vertex: no energy from the point contact", "[failure]") {
+  // A d4 dropped from 10 cm with one vertex straight down (the body frame of the regular
+  // tetrahedron is the file's: vertex (1, 1, 1) / sqrt(3) turned onto -z). Rounded, the
+  // vertex is a sphere on a plane; sharp, it is a point driven into the plane. Each must
+  // rebound lower than it fell (no energy from the contact) or stop on a guard with the reason.
+  auto drop = [&](const std::string& file, double* apex) {
+    const std::string text =
+        "[scene]\nstages = [\"run\"]\n[[material]]\nname = \"d4\"\ndensity = 2190\nkn = 5e4\n"
+        "restitution = 0.54\nfriction = 0.28\n[[particles]]\nshape = \"" +
+        std::string(FACET_SOURCE_DIR) + "/shapes/" + file +
+        "\"\nmaterial = \"d4\"\n"
+        "positions = [[0, 0, 0.1]]\nrotation = [-1, 1, 0, 125.26438968]\n"
+        "[[wall]]\ntype = \"plane\"\nmaterial = \"d4\"\n[run]\nduration = 0.6\n";
+    const std::string dir = std::string(FACET_SCRATCH_DIR) + "/failure";
+    std::filesystem::create_directories(dir);
+    const std::string path = dir + "/d4_" + file + ".toml";
+    std::ofstream(path) << text;
+    const Scene sc = loadScene(path);
+    BuiltScene b;
+    buildScene(sc, b);
+    // The lowest point starts 0.1 m minus its depth below the centre above the floor.
+    RunOptions o;
+    bool bounced = false;
+    *apex = -1;
+    o.frame_interval = 1e-4;
+    o.on_frame = [&](const Simulator& sim) {
+      const double vz = sim.state().v[b.particles[0]].z(), z = sim.state().x[b.particles[0]].z();
+      if (vz > 0) bounced = true;
+      if (bounced) *apex = std::max(*apex, z);
+    };
+    return runScene(sc, b, o);
+  };
+  double apex = 0;
+  const RunResult rounded = drop("d4_rounded.obj", &apex);
+  REQUIRE(rounded.status == "complete");
+  CHECK(apex < 0.1);  // rebounds lower than it started
+  CHECK(apex > 0.0);
+  const RunResult sharp = drop("d4.obj", &apex);
+  INFO(sharp.message);
+  if (sharp.status == "complete") {
+    CHECK(apex < 0.1);
+  } else {
+    CHECK(sharp.status == "blow-up");
+    CHECK_THAT(sharp.message, Contains("blow-up at t ="));
+  }
+}

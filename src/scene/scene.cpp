@@ -441,7 +441,8 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
   for (const toml::table* t : tableArray(root, "particles", f)) {
     Reader r(*t, "particles", f);
     r.known({"name", "shape", "count", "material", "diameter", "thickness", "volume", "edge",
-             "size_scale", "unit_scale", "rounding", "positions", "velocity", "spin", "tilt"});
+             "size_scale", "unit_scale", "rounding", "positions", "velocity", "spin", "tilt",
+             "rotation"});
     ParticleSet p;
     const std::string shape = r.text("shape", "");
     if (shape.empty()) r.fail("shape", "missing; expected \"sphere\", \"disc\" or a mesh file");
@@ -492,6 +493,18 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
     p.velocity = r.vec3("velocity", Vec3::Zero(), "m/s");
     p.spin = r.vec3("spin", Vec3::Zero(), "rad/s");
     p.tilt_deg = r.number("tilt", 0, "deg");
+    if (const toml::node* n = r.get("rotation")) {
+      const toml::array* a = n->as_array();
+      if (!a || a->size() != 4) r.fail("rotation", "expected [ax, ay, az, angle_deg]");
+      Vec3 ax;
+      for (int k = 0; k < 3; ++k) ax[k] = (*a)[k].value<double>().value_or(0);
+      p.rotation_deg = (*a)[3].value<double>().value_or(0);
+      if (!(ax.norm() > 0))
+        r.fail("rotation", "expected a non-zero axis in [ax, ay, az, angle_deg]");
+      if (r.has("tilt")) r.fail("rotation", "give tilt or rotation, not both");
+      p.rotation_axis = ax.normalized();
+      p.tilt_deg = 0;
+    }
     r.done();
     sc.particles.push_back(p);
   }
@@ -748,7 +761,9 @@ void buildScene(const Scene& sc, BuiltScene& out) {
     out.particles.push_back(body);
     if (!p.positions.empty()) {
       m.bodies[body].x0 = p.positions[setCounter[s]];
-      m.bodies[body].q0 = Quat(Eigen::AngleAxisd(p.tilt_deg * kPi / 180, Vec3::UnitY()));
+      m.bodies[body].q0 = p.rotation_deg != 0
+                              ? Quat(Eigen::AngleAxisd(p.rotation_deg * kPi / 180, p.rotation_axis))
+                              : Quat(Eigen::AngleAxisd(p.tilt_deg * kPi / 180, Vec3::UnitY()));
     }
     ++setCounter[s];
     out.total_mass += m.bodies[body].mass;

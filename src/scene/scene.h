@@ -25,10 +25,12 @@ struct ParticleSet {
   double thickness = 0;  // Disc (m)
   int count = 0;
   std::string material;
-  std::vector<Vec3> positions;   // optional fixed start positions (m), one per particle
-  Vec3 velocity = Vec3::Zero();  // start velocity of fixed-position particles (m/s)
-  Vec3 spin = Vec3::Zero();      // their angular velocity (rad/s)
-  double tilt_deg = 0;           // their rotation about y (deg)
+  std::vector<Vec3> positions;         // optional fixed start positions (m), one per particle
+  Vec3 velocity = Vec3::Zero();        // start velocity of fixed-position particles (m/s)
+  Vec3 spin = Vec3::Zero();            // their angular velocity (rad/s)
+  double tilt_deg = 0;                 // their rotation about y (deg)
+  Vec3 rotation_axis = Vec3::UnitY();  // or a rotation about any axis: [ax, ay, az, deg]
+  double rotation_deg = 0;
 };
 
 // The slice hopper of seeds.md study 1: vertical side walls `width` apart, a wedge below
