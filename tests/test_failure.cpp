@@ -280,3 +280,39 @@ TEST_CASE("a tetrahedron landing on a vertex: no energy from the point contact",
     CHECK_THAT(sharp.message, Contains("blow-up at t ="));
   }
 }
+
+TEST_CASE("a die thrown at a thin wall never passes through unseen", "[failure]") {
+  // A rounded d6 thrown face-first at a 2 mm thick box wall at 1 to 100 m/s, no gravity:
+  // each throw either bounces back to the side it came from or stops on a guard.
+  for (double v : {1.0, 5.0, 20.0, 100.0}) {
+    INFO("thrown at " << v << " m/s");
+    const std::string text =
+        "[scene]\nstages = [\"run\"]\ngravity = [0, 0, 0]\n[[material]]\nname = \"d6\"\n"
+        "density = 1170\nkn = 5e4\nrestitution = 0.54\nfriction = 0.28\n[[particles]]\nshape = \"" +
+        std::string(FACET_SOURCE_DIR) +
+        "/shapes/d6_rounded.obj\"\nmaterial = \"d6\"\n"
+        "positions = [[-0.012, 0, 0]]\nvelocity = [" +
+        std::to_string(v) +
+        ", 0, 0]\n"
+        "[[wall]]\ntype = \"box\"\ncenter = [0, 0, 0]\nhalf_extents = [0.001, 0.05, 0.05]\n"
+        "material = \"d6\"\n[run]\nduration = 0.02\n";
+    const std::string dir = std::string(FACET_SCRATCH_DIR) + "/failure";
+    std::filesystem::create_directories(dir);
+    const std::string path = dir + "/thin_wall.toml";
+    std::ofstream(path) << text;
+    const Scene sc = loadScene(path);
+    BuiltScene b;
+    buildScene(sc, b);
+    RunOptions o;
+    double x = 0;
+    o.frame_interval = 1e-4;
+    o.on_frame = [&](const Simulator& sim) { x = sim.state().x[b.particles[0]].x(); };
+    const RunResult r = runScene(sc, b, o);
+    if (r.status == "complete") {
+      CHECK(x < 0);  // bounced back
+    } else {
+      CHECK(r.status == "blow-up");
+      CHECK_THAT(r.message, Contains("overlap") || Contains("unseen") || Contains("cores"));
+    }
+  }
+}
