@@ -39,6 +39,7 @@ add_library(facet_core STATIC
   src/core/model.cpp
   src/core/world.cpp
   src/core/scenarios.cpp
+  src/core/files.cpp
   src/shapes/mesh_io.cpp
   src/shapes/library.cpp
   src/scene/scene.cpp

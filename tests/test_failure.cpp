@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 #include "core/world.h"
 #include "geometry/dice.h"
@@ -16,16 +17,25 @@ using Catch::Matchers::WithinRel;
 
 namespace {
 
-RunResult runText(const std::string& name, const std::string& text,
-                  const std::vector<std::string>& sets = {}) {
+// A scene written from `text` into the scratch folder, read and built.
+struct Loaded {
+  Scene scene;
+  BuiltScene built;
+};
+std::unique_ptr<Loaded> loadText(const std::string& name, const std::string& text) {
   const std::string dir = std::string(FACET_SCRATCH_DIR) + "/failure";
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/" + name + ".toml";
   std::ofstream(path) << text;
-  const Scene sc = loadScene(path, sets);
-  BuiltScene b;
-  buildScene(sc, b);
-  return runScene(sc, b, RunOptions{});
+  auto l = std::make_unique<Loaded>();
+  l->scene = loadScene(path);
+  buildScene(l->scene, l->built);
+  return l;
+}
+
+RunResult runText(const std::string& name, const std::string& text) {
+  const auto l = loadText(name, text);
+  return runScene(l->scene, l->built, RunOptions{});
 }
 
 std::string dropScene() {
@@ -90,13 +100,9 @@ TEST_CASE("tunnelling through a thin wall: the closed-form speed, and the guards
   };
   auto finalX = [&](const std::string& name, double v, double guard, RunResult* out,
                     double x0 = -0.01) {
-    const std::string dir = std::string(FACET_SCRATCH_DIR) + "/failure";
-    std::filesystem::create_directories(dir);
-    const std::string path = dir + "/" + name + ".toml";
-    std::ofstream(path) << scene(v, guard, x0);
-    const Scene sc = loadScene(path);
-    BuiltScene b;
-    buildScene(sc, b);
+    const auto l = loadText(name, scene(v, guard, x0));
+    const Scene& sc = l->scene;
+    BuiltScene& b = l->built;
     RunOptions o;
     double x = 0;
     o.frame_interval = 0.0199;
@@ -166,13 +172,9 @@ TEST_CASE("a die at rest held by one contact point rocks; with its patch it stay
         std::string(FACET_SOURCE_DIR) +
         "/shapes/d6_rounded.obj\"\nmaterial = \"d6\"\npositions = [[0, 0, 0.00786]]\n"
         "[[wall]]\ntype = \"plane\"\nmaterial = \"d6\"\n[run]\nduration = 1.0\n";
-    const std::string dir = std::string(FACET_SCRATCH_DIR) + "/failure";
-    std::filesystem::create_directories(dir);
-    const std::string path = dir + "/rock.toml";
-    std::ofstream(path) << text;
-    const Scene sc = loadScene(path);
-    BuiltScene b;
-    buildScene(sc, b);
+    const auto l = loadText("rock", text);
+    const Scene& sc = l->scene;
+    BuiltScene& b = l->built;
     RunOptions o;
     double worst = 0;  // largest angular speed over the last half second (rad/s)
     o.frame_interval = 0.01;
@@ -207,13 +209,9 @@ TEST_CASE("a stack at rest: no creep and no energy drift over a long settle", "[
       pos +
       "]\n[[wall]]\ntype = \"plane\"\nmaterial = \"d6\"\n"
       "[run]\nduration = 2.0\n";
-  const std::string dir = std::string(FACET_SCRATCH_DIR) + "/failure";
-  std::filesystem::create_directories(dir);
-  const std::string path = dir + "/stack.toml";
-  std::ofstream(path) << text;
-  const Scene sc = loadScene(path);
-  BuiltScene b;
-  buildScene(sc, b);
+  const auto l = loadText("stack", text);
+  const Scene& sc = l->scene;
+  BuiltScene& b = l->built;
   RunOptions o;
   Vec3 at02 = Vec3::Zero(), last = Vec3::Zero();
   double keMax = 0;
@@ -247,13 +245,9 @@ TEST_CASE("a tetrahedron landing on a vertex: no energy from the point contact",
         "\"\nmaterial = \"d4\"\n"
         "positions = [[0, 0, 0.1]]\nrotation = [-1, 1, 0, 125.26438968]\n"
         "[[wall]]\ntype = \"plane\"\nmaterial = \"d4\"\n[run]\nduration = 0.6\n";
-    const std::string dir = std::string(FACET_SCRATCH_DIR) + "/failure";
-    std::filesystem::create_directories(dir);
-    const std::string path = dir + "/d4_" + file + ".toml";
-    std::ofstream(path) << text;
-    const Scene sc = loadScene(path);
-    BuiltScene b;
-    buildScene(sc, b);
+    const auto l = loadText("d4_" + file, text);
+    const Scene& sc = l->scene;
+    BuiltScene& b = l->built;
     // The lowest point starts 0.1 m minus its depth below the centre above the floor.
     RunOptions o;
     bool bounced = false;
@@ -296,13 +290,9 @@ TEST_CASE("a die thrown at a thin wall never passes through unseen", "[failure]"
         ", 0, 0]\n"
         "[[wall]]\ntype = \"box\"\ncenter = [0, 0, 0]\nhalf_extents = [0.001, 0.05, 0.05]\n"
         "material = \"d6\"\n[run]\nduration = 0.02\n";
-    const std::string dir = std::string(FACET_SCRATCH_DIR) + "/failure";
-    std::filesystem::create_directories(dir);
-    const std::string path = dir + "/thin_wall.toml";
-    std::ofstream(path) << text;
-    const Scene sc = loadScene(path);
-    BuiltScene b;
-    buildScene(sc, b);
+    const auto l = loadText("thin_wall", text);
+    const Scene& sc = l->scene;
+    BuiltScene& b = l->built;
     RunOptions o;
     double x = 0;
     o.frame_interval = 1e-4;

@@ -53,7 +53,6 @@ void Measurement::begin(const Model& m, const State& st) {
   const Shape& s = m.shapes[m.bodies[body_].shape];
   rest_ = restHeight(s, st.q[body_]);
   z0_ = st.x[body_].z();
-  x0_ = st.x[body_].x();
   if (spec_.type == "slide" && wall_ >= 0)
     start_tilt_ = std::acos(std::clamp((m.bodies[wall_].q0 * Vec3::UnitZ()).z(), -1.0, 1.0));
 }

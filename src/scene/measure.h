@@ -49,7 +49,7 @@ class Measurement {
   MeasureResult out_;
   bool begun_ = false;
   int body_ = -1, wall_ = -1;
-  double floor_z_ = 0, rest_ = 0, z0_ = 0, x0_ = 0;
+  double floor_z_ = 0, rest_ = 0, z0_ = 0;
   int phase_ = 0;
   double apex_ = -1e300, last_small_ = 0;
   double start_tilt_ = 0;

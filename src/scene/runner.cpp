@@ -391,6 +391,7 @@ class Runner {
     while (true) {
       // A particle below the orifice is on its way out: the blockage clock waits for it.
       bool inTransit = false;
+      int remaining = 0;
       for (int i : b_.particles) {
         if (!sim_.active(i)) continue;
         const double z = sim_.state().x[i].z();
@@ -399,9 +400,10 @@ class Runner {
           ++r_.discharged;
           r_.discharged_mass += m.bodies[i].mass;
           lastOut = sim_.state().time;
-        } else if (z < 0) {
-          inTransit = true;
+          continue;
         }
+        ++remaining;
+        if (z < 0) inTransit = true;
       }
       if (inTransit) lastOut = sim_.state().time;
       if (sim_.state().time >= nextSample - 1e-12) {
@@ -409,7 +411,7 @@ class Runner {
         nextSample += sc_.output.curve_interval;
       }
       const double since = sim_.state().time - r_.open_time;
-      if (activeParticles() == 0) {
+      if (remaining == 0) {
         r_.message = "the silo is empty";
         break;
       }
@@ -430,7 +432,7 @@ class Runner {
         } else {
           r_.status = "stopped";
           r_.message = "the flow ended " + fmt("%.4g", r_.blocked_at) + " s after opening; " +
-                       std::to_string(activeParticles()) +
+                       std::to_string(remaining) +
                        " particles rest beside the orifice (dead zones), none over it";
         }
         break;

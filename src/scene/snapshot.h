@@ -4,14 +4,12 @@
 #pragma once
 #include <string>
 
+#include "core/files.h"
 #include "core/state.h"
 
 namespace facet {
 
 class Simulator;
-
-// Writes `text` to `path` through `path.partial` and a rename. Throws std::runtime_error.
-void writeFileAtomic(const std::string& path, const std::string& text);
 
 struct SnapshotInfo {
   std::string scene;           // the scene's name

@@ -2,11 +2,11 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
+#include "core/files.h"
 #include "geometry/dice.h"
 #include "geometry/mass_properties.h"
 #include "shapes/mesh_io.h"
@@ -202,13 +202,7 @@ void writeShapeLibrary(const std::string& dir) {
      << "within 1 %, the long and short diagonals of the kite face.\n\n"
      << "The study's edge lengths (cm): d4 2.08, d6 1.56, d8 1.76, d20 1.32. The rounded "
         "files' longest edge is the core's.\n";
-  const std::string readme = dir + "/README.md";
-  {
-    std::ofstream out(readme + ".tmp");
-    out << md.str();
-    if (!out.flush()) throw std::runtime_error(readme + ": write failed");
-  }
-  std::filesystem::rename(readme + ".tmp", readme);
+  writeFileAtomic(dir + "/README.md", md.str());
 }
 
 }  // namespace facet

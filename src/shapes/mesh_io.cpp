@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <assimp/Importer.hpp>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -15,6 +14,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/files.h"
 #include "geometry/hull.h"
 #include "geometry/mass_properties.h"
 
@@ -249,25 +249,21 @@ MeshShape loadMeshShape(const std::string& path, double scale) {
 
 void writeObj(const std::string& path, const ConvexPolyhedron& p,
               const std::vector<std::string>& header, double rounding_radius) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw MeshError(path + ": cannot be written");
-    for (const std::string& h : header) out << "# " << h << "\n";
-    if (rounding_radius > 0)
-      out << "# " << kCoreTag << " " << std::setprecision(17) << rounding_radius << "\n";
-    out << std::setprecision(17);
-    for (const Vec3& v : p.verts()) out << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
-    for (const PolyFace& f : p.faces()) {
-      out << "f";
-      for (int v : f.verts) out << " " << v + 1;
-      out << "\n";
-    }
-    if (!out.flush()) throw MeshError(tmp + ": write failed");
+  std::ostringstream out;
+  for (const std::string& h : header) out << "# " << h << "\n";
+  if (rounding_radius > 0)
+    out << "# " << kCoreTag << " " << std::setprecision(17) << rounding_radius << "\n";
+  out << std::setprecision(17);
+  for (const Vec3& v : p.verts()) out << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+  for (const PolyFace& f : p.faces()) {
+    out << "f";
+    for (int v : f.verts) out << " " << v + 1;
+    out << "\n";
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw MeshError(path + ": cannot rename " + tmp + " into place");
+  try {
+    writeFileAtomic(path, out.str());
+  } catch (const std::exception& e) {
+    throw MeshError(e.what());
   }
 }
 
