@@ -12,10 +12,16 @@ list of `facet run --set` overrides. Metrics:
   discharge  against the reference setting run with the same seed: the largest difference in
              fraction discharged over time, the flow rate and the packing height; the spread
              of the reference over the seeds says how large run-to-run noise is
-Writes DIR/runs.csv (one row per run), DIR/settings.csv (means over seeds), DIR/*.png (error
-against wall time) and keeps each run's outputs in DIR/runs/.
+With `prepare = [overrides]`, each seed's starting state (e.g. its settled packing) is made
+once and every setting starts from it (`facet run --from`), so settings are compared on the
+same packing. `cost` is "wall_time" (default), "cpu_time" (the run's own CPU time, which other
+work on the machine does not inflate) or "steps".
+Writes DIR/runs.csv (one row per run), DIR/settings.csv (means over seeds, and for discharge
+studies the verdict against 2 % of the reference's flow rate), DIR/*.png (error against cost)
+and keeps each run's outputs in DIR/runs/.
 """
 import argparse
+import bisect
 import concurrent.futures
 import csv
 import json
@@ -43,15 +49,17 @@ def load(path):
             spec = tomllib.load(f)
     except (OSError, tomllib.TOMLDecodeError) as e:
         fail(f"{path}: {e}")
-    known = {"name", "scene", "facet", "seeds", "metric", "reference", "setting", "notes", "cost"}
+    known = {"name", "scene", "facet", "seeds", "metric", "reference", "setting", "notes", "cost",
+             "prepare"}
     for k in spec:
         if k not in known:
             fail(f"{path}: unknown key '{k}' (known: {', '.join(sorted(known))})")
     for k in ("scene", "setting"):
         if k not in spec:
             fail(f"{path}: missing '{k}'")
-    if spec.get("cost", "wall_time") not in ("wall_time", "steps"):
-        fail(f"{path}: cost = '{spec['cost']}': expected \"wall_time\" or \"steps\"")
+    if spec.get("cost", "wall_time") not in ("wall_time", "cpu_time", "steps"):
+        fail(f"{path}: cost = '{spec['cost']}': expected \"wall_time\", \"cpu_time\" or "
+             "\"steps\"")
     if spec.get("metric", "measured") not in ("measured", "discharge"):
         fail(f"{path}: metric = '{spec['metric']}': expected \"measured\" or \"discharge\"")
     here = os.path.dirname(os.path.abspath(path))
@@ -68,6 +76,9 @@ def load(path):
         labels.add(s["label"])
     if spec.get("metric") == "discharge" and spec.get("reference") not in labels:
         fail(f"{path}: metric \"discharge\" needs reference = the label of a [[setting]]")
+    if "prepare" in spec and not isinstance(spec["prepare"], list):
+        fail(f"{path}: prepare must be a list of --set overrides, e.g. "
+             "['scene.stages=[\"fill\",\"settle\"]']")
     return spec
 
 
@@ -75,23 +86,36 @@ def slug(text):
     return re.sub(r"[^A-Za-z0-9]+", "_", text).strip("_")
 
 
-def run_one(facet, scene, out, sets, seed, reuse=False):
+def run_one(facet, scene, out, sets, seed, reuse=False, start=None):
     if reuse and os.path.exists(os.path.join(out, "summary.json")):
         return read_run(out)
     cmd = [facet, "run", scene, "--quiet", "--out", out, "--set", f"scene.seed={seed}",
            "--set", "output.snapshot_interval=0", "--set", "output.vtk=false",
            "--set", "render.fps=0"]
+    if start:
+        cmd += ["--from", start]
     for s in sets:
         cmd += ["--set", s]
-    p = subprocess.run(cmd, capture_output=True, text=True)
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(out, "stderr.txt"), "w") as err:
+        p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
+        # The run's own CPU time: a cost that other work on the machine does not inflate.
+        _, _, usage = os.wait4(p.pid, 0)
+    cpu = usage.ru_utime + usage.ru_stime
     if not os.path.exists(os.path.join(out, "summary.json")):
-        return {"status": "error", "message": (p.stderr or p.stdout).strip().splitlines()[-1:]}
+        with open(os.path.join(out, "stderr.txt")) as f:
+            lines = f.read().strip().splitlines()
+        return {"status": "error", "message": lines[-1:] or ["no output"]}
+    with open(os.path.join(out, "cpu_time_s"), "w") as f:
+        f.write(f"{cpu}\n")
     return read_run(out)
 
 
 def read_run(out):
     with open(os.path.join(out, "summary.json")) as f:
         j = json.load(f)
+    cpu = os.path.join(out, "cpu_time_s")
+    j["cpu_time_s"] = float(open(cpu).read()) if os.path.exists(cpu) else j.get("wall_time_s")
     curve = []
     path = os.path.join(out, "discharge.csv")
     if os.path.exists(path):
@@ -102,21 +126,23 @@ def read_run(out):
     return j
 
 
+def at_time(c, t):
+    """A curve [(time, fraction)] at time t, linear between samples, held past its ends."""
+    if t <= c[0][0]:
+        return c[0][1]
+    i = bisect.bisect_left(c, (t, -math.inf))
+    if i >= len(c):
+        return c[-1][1]
+    (t0, f0), (t1, f1) = c[i - 1], c[i]
+    return f0 + (f1 - f0) * (t - t0) / (t1 - t0) if t1 > t0 else f1
+
+
 def curve_gap(a, b):
     """Largest difference in fraction discharged between two curves, over the union of times."""
     if not a or not b:
         return math.nan
-
-    def at(c, t):
-        if t <= c[0][0]:
-            return c[0][1]
-        for (t0, f0), (t1, f1) in zip(c, c[1:]):
-            if t <= t1:
-                return f0 + (f1 - f0) * (t - t0) / (t1 - t0) if t1 > t0 else f1
-        return c[-1][1]
-
     times = sorted({t for t, _ in a} | {t for t, _ in b})
-    return max(abs(at(a, t) - at(b, t)) for t in times)
+    return max(abs(at_time(a, t) - at_time(b, t)) for t in times)
 
 
 def main():
@@ -138,6 +164,26 @@ def main():
     seeds = spec.get("seeds", [1])
     metric = spec.get("metric", "measured")
     os.makedirs(os.path.join(out, "runs"), exist_ok=True)
+    starts = {seed: None for seed in seeds}
+    if "prepare" in spec:
+        # One packing per seed, made once (e.g. fill and settle); every setting starts from it,
+        # so the settings are compared on the same packing.
+        print(f"study {name}: preparing {len(seeds)} packings ({' '.join(spec['prepare'])})",
+              file=sys.stderr)
+        with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as ex:
+            dirs = {seed: os.path.join(out, "runs", f"prepare_seed{seed}") for seed in seeds}
+            futs = {ex.submit(run_one, facet, spec["scene"], dirs[seed], spec["prepare"], seed,
+                              args.reuse): seed for seed in seeds}
+            for fut in concurrent.futures.as_completed(futs):
+                seed = futs[fut]
+                r = fut.result()
+                snap = os.path.join(dirs[seed], "settled.facet")
+                if not os.path.exists(snap):
+                    fail(f"preparing seed {seed}: no {snap} ({r.get('status')}: "
+                         f"{r.get('message')}); does the prepare run include a settle stage?")
+                print(f"  packing for seed {seed}: {r.get('status')} "
+                      f"({r.get('wall_time_s', 0):.1f} s)", file=sys.stderr)
+                starts[seed] = snap
     jobs = [(s, seed) for s in spec["setting"] for seed in seeds]
     print(f"study {name}: {len(spec['setting'])} settings x {len(seeds)} seeds = {len(jobs)} runs "
           f"of {spec['scene']}, {args.jobs} at a time", file=sys.stderr)
@@ -145,7 +191,7 @@ def main():
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as ex:
         futs = {ex.submit(run_one, facet, spec["scene"],
                           os.path.join(out, "runs", f"{slug(s['label'])}_seed{seed}"),
-                          s.get("set", []), seed, args.reuse): (s["label"], seed)
+                          s.get("set", []), seed, args.reuse, starts[seed]): (s["label"], seed)
                 for s, seed in jobs}
         for n, fut in enumerate(concurrent.futures.as_completed(futs), 1):
             key = futs[fut]
@@ -160,7 +206,8 @@ def main():
             r = results[(s["label"], seed)]
             row = {"label": s["label"], "group": s.get("group", ""), "x": s.get("x", ""),
                    "seed": seed, "status": r.get("status"), "message": r.get("message", ""),
-                   "wall_time_s": r.get("wall_time_s", math.nan), "steps": r.get("steps", math.nan),
+                   "wall_time_s": r.get("wall_time_s", math.nan),
+                   "cpu_time_s": r.get("cpu_time_s", math.nan), "steps": r.get("steps", math.nan),
                    "dt_s": r.get("dt_s", math.nan)}
             if metric == "measured":
                 m = r.get("measured") or {}
@@ -193,6 +240,57 @@ def main():
         vals = [v for v in vals if isinstance(v, (int, float)) and not math.isnan(v)]
         return statistics.stdev(vals) if len(vals) > 1 else 0.0
 
+    def sem(vals):
+        vals = [v for v in vals if not math.isnan(v)]
+        return statistics.stdev(vals) / math.sqrt(len(vals)) if len(vals) > 1 else math.nan
+
+    def mean_curve(runs):
+        """The fraction discharged against time, averaged over runs (a run that ended holds
+        its last value)."""
+        curves = [r.get("curve") for r in runs if r.get("curve")]
+        if not curves:
+            return []
+        times = sorted({t for c in curves for t, _ in c})
+        return [(t, statistics.fmean(at_time(c, t) for c in curves)) for t in times]
+
+    by_seed = {(r["label"], r["seed"]): r for r in rows}
+    ref_label = spec.get("reference")
+
+    def ensemble(label, mine):
+        """What the seeds say together: the flow rate over the runs that emptied the silo (or
+        flowed until only dead zones were left), its
+        difference from the reference's (paired by seed, on the same packing where the study
+        prepares one), how many runs blocked, and the gap between the seed-averaged curves.
+        The verdict against the 2 % target: 'within' if the difference and twice its standard
+        error are inside 2 %, 'differs' if the difference less twice its error is outside it,
+        else 'undecided' (the noise is larger than the question)."""
+        flowed = ("complete", "stopped")  # emptied, or ran until only dead zones were left
+        done = [r for r in mine if r["status"] in flowed]
+        flows = [r["flow_kg_s"] for r in done]
+        pairs = []
+        for r in done:
+            ref = by_seed.get((ref_label, r["seed"]))
+            if ref and ref["status"] in flowed and ref["flow_kg_s"] > 0:
+                pairs.append(r["flow_kg_s"] / ref["flow_kg_s"] - 1)
+        d = mean(pairs)
+        e = sem(pairs)
+        if label == ref_label:
+            verdict = "reference"
+        elif len(pairs) < 2:
+            verdict = "undecided (fewer than 2 paired runs)"
+        elif abs(d) + 2 * e <= 0.02:
+            verdict = "within 2 %"
+        elif abs(d) - 2 * e > 0.02:
+            verdict = "differs"
+        else:
+            verdict = "undecided"
+        gap = curve_gap(mean_curve([results[(label, sd)] for sd in seeds]),
+                        mean_curve([results[(ref_label, sd)] for sd in seeds]))
+        return {"emptied": len(done), "blocked": sum(r["status"] == "blocked" for r in mine),
+                "flow_mean_kg_s": mean(flows), "flow_sem_kg_s": sem(flows),
+                "flow_paired_diff": d, "flow_paired_sem": e, "pairs": len(pairs),
+                "mean_curve_gap": gap, "verdict": verdict}
+
     settings = []
     noise = {}
     if metric == "discharge":
@@ -210,6 +308,7 @@ def main():
                                               for r in mine),
                "statuses": " ".join(sorted({str(r["status"]) for r in mine})),
                "wall_time_s": mean([r["wall_time_s"] for r in mine]),
+               "cpu_time_s": mean([r["cpu_time_s"] for r in mine]),
                "steps": mean([r["steps"] for r in mine]),
                "error": mean([r["error"] for r in mine]),
                "error_spread": spread([r["error"] for r in mine])}
@@ -217,6 +316,7 @@ def main():
             row["flow_error"] = mean([r["flow_error"] for r in mine])
             row["packing_error"] = mean([r["packing_error"] for r in mine])
             row["fraction"] = mean([r["fraction"] for r in mine])
+            row.update(ensemble(s["label"], mine))
         else:
             row["value"] = mean([r["value"] for r in mine])
         settings.append(row)
@@ -227,8 +327,11 @@ def main():
 
     # Chart: error against cost, one point per setting (mean over seeds, bars = spread).
     cost = spec.get("cost", "wall_time")
-    ckey = "wall_time_s" if cost == "wall_time" else "steps"
-    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=120)
+    ckey = {"wall_time": "wall_time_s", "cpu_time": "cpu_time_s", "steps": "steps"}[cost]
+    if metric == "discharge":
+        fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12.5, 4.8), dpi=110)
+    else:
+        fig, ax = plt.subplots(figsize=(7, 4.5), dpi=120)
     groups = sorted({s["group"] for s in settings})
     ok = [s for s in settings if s["ok"] == s["runs"] and s["label"] != spec.get("reference")]
     for g in groups:
@@ -243,7 +346,8 @@ def main():
     failed = [s for s in settings if s["ok"] < s["runs"]]
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("wall time per run (s)" if cost == "wall_time" else "steps per run")
+    ax.set_xlabel({"wall_time": "wall time per run (s)", "cpu_time": "CPU time per run (s)",
+                   "steps": "steps per run"}[cost])
     ax.set_ylabel("relative error of the measurement" if metric == "measured"
                   else "largest difference in fraction discharged")
     if noise:
@@ -256,6 +360,27 @@ def main():
         fig.text(0.01, 0.01, "stopped by a guard in some or all runs, not shown: " +
                  "; ".join(f"{s['label']} ({s['statuses']})" for s in failed), fontsize=7)
     ax.legend(fontsize=7)
+    if metric == "discharge":
+        # The seeds together: the flow rate's difference from the reference, paired by seed,
+        # with twice its standard error; inside the band is within 2 %.
+        for g in groups:
+            pts = [s for s in settings if s["group"] == g and s["label"] != spec["reference"]
+                   and s["pairs"] > 0]
+            if not pts:
+                continue
+            ax2.errorbar([p[ckey] for p in pts], [100 * p["flow_paired_diff"] for p in pts],
+                         yerr=[200 * p["flow_paired_sem"] if not math.isnan(p["flow_paired_sem"])
+                               else 0 for p in pts], fmt="o", capsize=3, label=g or None)
+            for p in pts:
+                ax2.annotate(f"{p['label']} ({p['pairs']})", (p[ckey], 100 * p["flow_paired_diff"]),
+                             fontsize=7, xytext=(4, 3), textcoords="offset points")
+        ax2.axhspan(-2, 2, color="green", alpha=0.12, label="within 2 %")
+        ax2.axhline(0, color="grey", lw=0.8)
+        ax2.set_xscale("log")
+        ax2.set_xlabel(ax.get_xlabel())
+        ax2.set_ylabel("flow rate against the reference (%), +- 2 standard errors")
+        ax2.set_title("mean over seeds that emptied in both (number of pairs)", fontsize=9)
+        ax2.legend(fontsize=7)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     chart = os.path.join(out, f"{name}.png")
     fig.savefig(chart)
@@ -263,11 +388,29 @@ def main():
     for s in settings:
         extra = (f", flow {s['flow_error']:.3%}, packing {s['packing_error']:.3%}"
                  if metric == "discharge" else f", value {s['value']:.5g}")
-        print(f"  {s['label']:<28} {s['statuses']:<20} wall {s['wall_time_s']:8.2f} s  "
+        print(f"  {s['label']:<28} {s['statuses']:<20} wall {s['wall_time_s']:8.2f} s, CPU "
+              f"{s['cpu_time_s']:8.2f} s  "
               f"error {s['error']:.3e} +- {s['error_spread']:.1e}{extra}")
     if noise:
         print(f"  noise (reference over seeds): curve {noise['curve_gap']:.3e}, flow "
               f"{noise['flow_rel_spread']:.2%}")
+        print("  the seeds together (flow over the runs that emptied; difference paired by seed):")
+        for s in settings:
+            print(f"  {s['label']:<28} emptied {s['emptied']}/{s['runs']}, flow "
+                  f"{s['flow_mean_kg_s']:.4g} +- {s['flow_sem_kg_s']:.2g} kg/s, against the "
+                  f"reference {s['flow_paired_diff']:+.2%} +- {s['flow_paired_sem']:.2%} "
+                  f"({s['pairs']} pairs), seed-averaged curves {s['mean_curve_gap']:.3f}: "
+                  f"{s['verdict']}")
+        within = [s for s in settings if s["verdict"] == "within 2 %"]
+        open_ = [s for s in settings if s["verdict"].startswith("undecided")]
+        if within:
+            best = min(within, key=lambda s: s[ckey])
+            print(f"  recommended: {best['label']} (the cheapest shown within 2 % of the "
+                  f"reference's flow rate)")
+        elif open_:
+            best = min(open_, key=lambda s: s[ckey])
+            print(f"  recommended: none shown within 2 %; the cheapest not shown to differ is "
+                  f"{best['label']} (more seeds would decide)")
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "collision/bullet_dynamics.h"
 #include "core/world.h"
 #include "scene/runner.h"
 #include "scene/snapshot.h"
@@ -465,4 +466,52 @@ TEST_CASE("pouring order: random mixes the sets, \"sets\" pours them one after a
     else
       CHECK(changes >= 10);
   }
+}
+
+TEST_CASE("the steady flow rate is the slope between 20 % and 80 % of what left", "[scene]") {
+  // A curve at 0.5 kg/s from t = 0.2 s to 1.8 s, with a slow start and a slow end outside
+  // the 20-80 % band: the fit must return the middle's slope, not the mean over the run.
+  std::vector<CurvePoint> c;
+  for (int k = 0; k <= 200; ++k) {
+    const double t = 0.01 * k;
+    double m = 0;
+    if (t < 0.2)
+      m = 0.05 * t / 0.2;  // 0.05 kg by 0.2 s, below 20 % of the 0.9 kg total
+    else if (t < 1.8)
+      m = 0.05 + 0.5 * (t - 0.2);  // 0.85 kg by 1.8 s
+    else
+      m = 0.85 + 0.05 * (t - 1.8) / 0.2;
+    c.push_back({t, static_cast<int>(m / 0.005), m, m / 0.9});
+  }
+  const SteadyFlow f = steadyFlow(c);
+  CHECK_THAT(f.mass_rate, WithinRel(0.5, 1e-9));
+  CHECK_THAT(f.count_rate, WithinRel(100.0, 0.01));  // 0.005 kg particles, counted whole
+  CHECK(steadyFlow({}).mass_rate == 0);
+}
+
+TEST_CASE("Bullet's baseline: a ball rests on the gate, and falls freely once it is removed",
+          "[scene][baseline]") {
+  const Scene sc = loadScene(writeScene("baseline_gate", kBase),
+                             {"particles.ball.count=1", "particles.ball.positions=[[0, 0, 0.01]]"});
+  BuiltScene b;
+  buildScene(sc, b);
+  REQUIRE(b.gate >= 0);
+  Simulator sim(b.model);
+  const int ball = b.particles[0];
+  sim.activate(ball, b.model.bodies[ball].x0, b.model.bodies[ball].q0, Vec3::Zero(), Vec3::Zero());
+  BulletDynamics bd(b.model, sim.state());
+  State st = sim.state();
+  const double dt = 1e-3;  // s
+  for (int k = 0; k < 300; ++k) bd.step(dt);
+  bd.read(st);
+  // At rest on the gate's top face (z = 0): at its radius, within Bullet's margins (< 1 mm).
+  CHECK_THAT(st.x[ball].z(), WithinAbs(0.005, 1e-3));
+  CHECK(st.v[ball].norm() < 1e-3);
+  const double z0 = st.x[ball].z();
+  bd.remove(b.gate);
+  const int n = 100;
+  for (int k = 0; k < n; ++k) bd.step(dt);
+  bd.read(st);
+  // Semi-implicit Euler from rest: the drop after n steps is g dt^2 n (n + 1) / 2.
+  CHECK_THAT(z0 - st.x[ball].z(), WithinRel(9.81 * dt * dt * n * (n + 1) / 2, 1e-2));
 }

@@ -14,6 +14,7 @@
 #include "core/scenarios.h"
 #include "core/world.h"
 #include "scene/runner.h"
+#include "scene/snapshot.h"
 
 namespace facet::cli {
 namespace {
@@ -106,27 +107,211 @@ int benchHopper(int argc, char** argv) {
   return 0;
 }
 
+struct RestNumbers {
+  double max_creep = 0, mean_creep = 0;  // (m)
+  double ke_per_particle = 0;            // (J)
+};
+
+// Between two states of the same pile: how far its particles moved (m), and the kinetic
+// energy per particle at the later one (J).
+RestNumbers restNumbers(const BuiltScene& b, const State& start, const State& now) {
+  RestNumbers r;
+  int n = 0;
+  for (int i : b.particles) {
+    if (!start.active[i]) continue;
+    const Body& body = b.model.bodies[i];
+    const double d = (now.x[i] - start.x[i]).norm();
+    r.max_creep = std::max(r.max_creep, d);
+    r.mean_creep += d;
+    const Vec3 wb = now.q[i].conjugate() * now.w[i];  // body frame, where the inertia is
+    r.ke_per_particle +=
+        0.5 * body.mass * now.v[i].squaredNorm() + 0.5 * wb.dot(body.inertia.cwiseProduct(wb));
+    ++n;
+  }
+  if (n > 0) r.mean_creep /= n, r.ke_per_particle /= n;
+  return r;
+}
+
+// Bullet's own dynamics on a settled pile in a hopper, against facet from the same packing
+// (a snapshot taken after settling): first the pile at rest with the gate closed for `rest`
+// seconds (creep and kinetic energy), then, from the packing again, the gate removed and
+// the discharge run as facet's discharge stage runs it (exit depth, blockage clock, steady
+// flow between 20 % and 80 %).
+int benchBaselineHopper(const std::string& path, const std::vector<std::string>& sets,
+                        const Scene& sc, BuiltScene& b, const std::string& from,
+                        const std::vector<double>& dts, double rest) {
+  SnapshotInfo info;
+  const State start = readSnapshot(from, b.model.bodies.size(), info);
+  if (info.stage_done != "settle")
+    throw std::runtime_error(
+        from + ": expected a snapshot taken after settling (its last stage is '" +
+        (info.stage_done.empty() ? std::string("none") : info.stage_done) + "')");
+  int inside = 0;
+  for (int i : b.particles) inside += start.active[i] ? 1 : 0;
+  std::printf("facet bench baseline: %s from %s (%d particles settled, gate closed)\n",
+              sc.name.c_str(), from.c_str(), inside);
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+
+  std::printf("\nthe pile at rest for %.3g s (gate closed; it starts with %.3e J per particle):\n",
+              rest, restNumbers(b, start, start).ke_per_particle);
+  std::printf("  %-30s %10s %8s %15s %15s %15s %16s %9s\n", "method", "dt (s)", "steps",
+              "mean creep (m)", "2nd half: mean", "2nd half: max", "KE/particle (J)", "wall (s)");
+  // Creep over the whole rest (residual settling included), then over its second half
+  // alone (what keeps moving once the residual motion has died out), and the end's energy.
+  auto restRow = [&](const std::string& what, double dt, long steps, const BuiltScene& bs,
+                     const State& half, const State& end, double wall) {
+    const RestNumbers all = restNumbers(bs, start, end), late = restNumbers(bs, half, end);
+    std::printf("  %-30s %10.3g %8ld %15.3e %15.3e %15.3e %16.3e %9.1f\n", what.c_str(), dt, steps,
+                all.mean_creep, late.mean_creep, late.max_creep, all.ke_per_particle, wall);
+  };
+  for (double dt : dts) {
+    const auto t0 = Clock::now();
+    BulletDynamics bd(b.model, start);
+    State half = start, end = start;
+    long steps = 0;
+    while (bd.time() < 0.5 * rest - 0.5 * dt) bd.step(dt), ++steps;
+    bd.read(half);
+    while (bd.time() < rest - 0.5 * dt) bd.step(dt), ++steps;
+    bd.read(end);
+    restRow("Bullet impulse solver", dt, steps, b, half, end, since(t0));
+  }
+  // facet with the scene's method and with each cheaper contact model, on the same pile.
+  const std::vector<std::pair<std::string, std::vector<std::string>>> variants = {
+      {"facet DEM (scene's method)", {}},
+      {"facet, the study's point law",
+       {"method.patch_law=\"point\"", "method.friction=\"pair_deepest\""}},
+      {"facet, friction per point", {"method.friction=\"point\""}},
+      {"facet, one point per pair", {"method.contact_points=\"deepest\""}}};
+  for (const auto& [what, extra] : variants) {
+    std::vector<std::string> all = sets;
+    all.insert(all.end(), extra.begin(), extra.end());
+    const Scene sv = loadScene(path, all);
+    BuiltScene bv;
+    buildScene(sv, bv);
+    const auto t0 = Clock::now();
+    Simulator sim(bv.model);
+    sim.setTiming(false);
+    sim.restore(start);
+    const double dt = bv.model.options.dt;
+    long steps = 0;
+    while (sim.state().time - start.time < 0.5 * rest - 0.5 * dt) sim.step(), ++steps;
+    const State half = sim.state();
+    while (sim.state().time - start.time < rest - 0.5 * dt) sim.step(), ++steps;
+    restRow(what, dt, steps, bv, half, sim.state(), since(t0));
+  }
+
+  std::printf("\ndischarge from the same packing (orifice %.3g m, at most %.3g s):\n",
+              sc.hopper.orifice, sc.discharge.max_time);
+  std::printf("  %-30s %10s %8s %-10s %10s %12s %9s\n", "method", "dt (s)", "steps", "outcome",
+              "fraction", "flow (kg/s)", "wall (s)");
+  auto flowRow = [&](const std::string& what, double dt, long steps, const std::string& outcome,
+                     double fraction, double flow, double wall) {
+    std::printf("  %-30s %10.3g %8ld %-10s %10.3f %12.4g %9.1f\n", what.c_str(), dt, steps,
+                outcome.c_str(), fraction, flow, wall);
+  };
+  for (double dt : dts) {
+    const auto t0 = Clock::now();
+    BulletDynamics bd(b.model, start);
+    if (b.gate >= 0) bd.remove(b.gate);
+    State st = start;
+    std::vector<uint8_t> in(start.active);
+    std::vector<CurvePoint> curve;
+    CurvePoint c;
+    long steps = 0;
+    double lastOut = 0, nextSample = 0;
+    std::string outcome = "time limit";
+    while (true) {
+      bd.read(st);
+      bool transit = false;
+      int remaining = 0;
+      for (int i : b.particles) {
+        if (!in[i]) continue;
+        if (st.x[i].z() < b.exit_z) {
+          bd.remove(i);
+          in[i] = 0;
+          ++c.particles;
+          c.mass += b.model.bodies[i].mass;
+          lastOut = bd.time();
+          continue;
+        }
+        ++remaining;
+        if (st.x[i].z() < 0) transit = true;
+      }
+      if (transit) lastOut = bd.time();
+      if (bd.time() >= nextSample - 1e-12) {
+        c.t = bd.time();
+        c.fraction = c.mass / b.total_mass;
+        curve.push_back(c);
+        nextSample += sc.output.curve_interval;
+      }
+      if (remaining == 0) {
+        outcome = "empty";
+        break;
+      }
+      if (bd.time() - lastOut >= sc.discharge.blocked_after) {
+        outcome = "blocked";
+        break;
+      }
+      if (bd.time() >= sc.discharge.max_time) break;
+      bd.step(dt);
+      ++steps;
+    }
+    c.t = bd.time();
+    c.fraction = c.mass / b.total_mass;
+    curve.push_back(c);
+    flowRow("Bullet impulse solver", dt, steps, outcome, c.fraction, steadyFlow(curve).mass_rate,
+            since(t0));
+  }
+  {
+    RunOptions o;
+    o.from = from;
+    const RunResult r = runScene(sc, b, o);
+    const std::string outcome = r.status == "complete" ? "empty" : r.status;
+    flowRow("facet DEM", r.dt, r.steps, outcome, r.fraction, r.flow_rate_mass, r.wall_time);
+  }
+  return 0;
+}
+
 // Bullet's own rigid-body dynamics on a scene with fixed starting positions (the calibration
-// scenes), at several time steps, against facet's run of the same scene.
+// scenes), at several time steps, against facet's run of the same scene; with --from, on a
+// settled pile in a hopper and its discharge (benchBaselineHopper).
 int benchBaseline(int argc, char** argv) {
-  std::string path;
+  std::string path, from;
   std::vector<std::string> sets;
   std::vector<double> dts;
+  double rest = 0.5;
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--set" && i + 1 < argc)
       sets.push_back(argv[++i]);
     else if (a == "--dt" && i + 1 < argc)
       dts.push_back(parseNumber(a, argv[++i], "a time step in s"));
+    else if (a == "--from" && i + 1 < argc)
+      from = argv[++i];
+    else if (a == "--rest" && i + 1 < argc)
+      rest = parseNumber(a, argv[++i], "a duration in s");
     else if (!a.empty() && a[0] != '-' && path.empty())
       path = a;
     else
       throw std::runtime_error("unknown option '" + a +
-                               "' (expected SCENE [--dt S ...] [--set K=V])");
+                               "' (expected SCENE [--dt S ...] [--set K=V] [--from SETTLED.facet "
+                               "[--rest S]])");
   }
-  if (path.empty()) throw std::runtime_error("usage: facet bench baseline SCENE.toml [--dt S ...]");
+  if (path.empty())
+    throw std::runtime_error(
+        "usage: facet bench baseline SCENE.toml [--dt S ...] [--from SETTLED.facet [--rest S]]");
   if (dts.empty()) dts = {1.0 / 60, 1.0 / 240, 1e-3, 1e-4};
   const Scene sc = loadScene(path, sets);
+  if (!from.empty()) {
+    BuiltScene b;
+    buildScene(sc, b);
+    if (b.gate < 0)
+      throw std::runtime_error(path + ": --from needs a hopper scene with a gate (a [hopper])");
+    return benchBaselineHopper(path, sets, sc, b, from, dts, rest);
+  }
   if (sc.measure.type.empty())
     throw std::runtime_error(path + ": the baseline compares a [measure]; this scene has none");
   BuiltScene b;

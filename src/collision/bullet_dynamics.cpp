@@ -104,6 +104,13 @@ void BulletDynamics::step(double dt) {
   time_ += dt;
 }
 
+void BulletDynamics::remove(int body) {
+  auto& b = impl_->bodies[static_cast<size_t>(body)];
+  if (!b) return;
+  impl_->world.removeRigidBody(b.get());
+  b.reset();
+}
+
 void BulletDynamics::read(State& out) const {
   const Model& m = impl_->model;
   out.time = time_;

@@ -20,6 +20,8 @@ class BulletDynamics {
   ~BulletDynamics();
   // Advances by dt (s) in one fixed step of Bullet's solver.
   void step(double dt);
+  // Takes a body out of the world (an opened gate, a discharged particle).
+  void remove(int body);
   // The particles' poses and velocities now (walls untouched).
   void read(State& out) const;
   double time() const { return time_; }

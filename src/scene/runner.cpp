@@ -461,22 +461,9 @@ class Runner {
 
   void finishDischargeNumbers() {
     r_.fraction = b_.total_mass > 0 ? r_.discharged_mass / b_.total_mass : 0;
-    // Steady flow: a least-squares line through the curve between 20 % and 80 % of what left.
-    const double total = r_.discharged_mass;
-    double n = 0, st = 0, sm = 0, sc = 0, stt = 0, stm = 0, stc = 0;
-    for (const CurvePoint& p : r_.curve) {
-      if (total <= 0 || p.mass < 0.2 * total || p.mass > 0.8 * total) continue;
-      n += 1, st += p.t, sm += p.mass, sc += p.particles, stt += p.t * p.t, stm += p.t * p.mass,
-          stc += p.t * p.particles;
-    }
-    const double den = n * stt - st * st;
-    if (n >= 3 && den > 0) {
-      r_.flow_rate_mass = (n * stm - st * sm) / den;
-      r_.flow_rate_count = (n * stc - st * sc) / den;
-    } else if (!r_.curve.empty() && r_.curve.back().t > 0) {
-      r_.flow_rate_mass = total / r_.curve.back().t;
-      r_.flow_rate_count = r_.discharged / r_.curve.back().t;
-    }
+    const SteadyFlow f = steadyFlow(r_.curve);
+    r_.flow_rate_mass = f.mass_rate;
+    r_.flow_rate_count = f.count_rate;
   }
 
   void writeOutputs() {
@@ -592,6 +579,27 @@ std::string summaryJson(const Scene& sc, const RunResult& r) {
   }
   o << "}\n";
   return o.str();
+}
+
+SteadyFlow steadyFlow(const std::vector<CurvePoint>& curve) {
+  SteadyFlow f;
+  if (curve.empty()) return f;
+  const double total = curve.back().mass;
+  double n = 0, st = 0, sm = 0, sc = 0, stt = 0, stm = 0, stc = 0;
+  for (const CurvePoint& p : curve) {
+    if (total <= 0 || p.mass < 0.2 * total || p.mass > 0.8 * total) continue;
+    n += 1, st += p.t, sm += p.mass, sc += p.particles, stt += p.t * p.t, stm += p.t * p.mass,
+        stc += p.t * p.particles;
+  }
+  const double den = n * stt - st * st;
+  if (n >= 3 && den > 0) {
+    f.mass_rate = (n * stm - st * sm) / den;
+    f.count_rate = (n * stc - st * sc) / den;
+  } else if (curve.back().t > 0) {
+    f.mass_rate = total / curve.back().t;
+    f.count_rate = curve.back().particles / curve.back().t;
+  }
+  return f;
 }
 
 std::string describeScene(const Scene& sc, const BuiltScene& b) {

@@ -62,6 +62,14 @@ struct RunResult {
   MeasureResult measured;         // the calibration measurement, if the scene has one
 };
 
+// The steady flow rate: a least-squares line through the curve between 20 % and 80 % of what
+// left (kg/s and particles/s); what left over the whole time if fewer than 3 points lie there.
+struct SteadyFlow {
+  double mass_rate = 0;   // (kg/s)
+  double count_rate = 0;  // (particles/s)
+};
+SteadyFlow steadyFlow(const std::vector<CurvePoint>& curve);
+
 // The one-screen summary of what a scene will do (particles, masses, time steps).
 std::string describeScene(const Scene& scene, const BuiltScene& built);
 
