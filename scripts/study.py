@@ -28,6 +28,7 @@ import json
 import math
 import os
 import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -69,13 +70,18 @@ def load(path):
     labels = set()
     for s in spec["setting"]:
         for k in s:
-            if k not in ("label", "set", "group", "x"):
-                fail(f"{path}: [[setting]] unknown key '{k}' (known: label, set, group, x)")
+            if k not in ("label", "set", "group", "x", "against"):
+                fail(f"{path}: [[setting]] unknown key '{k}' (known: label, set, group, x, "
+                     "against)")
         if "label" not in s or s["label"] in labels:
             fail(f"{path}: every [[setting]] needs a unique label")
         labels.add(s["label"])
     if spec.get("metric") == "discharge" and spec.get("reference") not in labels:
         fail(f"{path}: metric \"discharge\" needs reference = the label of a [[setting]]")
+    for s in spec["setting"]:
+        if "against" in s and s["against"] not in labels:
+            fail(f"{path}: [[setting]] '{s['label']}': against = '{s['against']}' is not the "
+                 "label of a [[setting]]")
     if "prepare" in spec and not isinstance(spec["prepare"], list):
         fail(f"{path}: prepare must be a list of --set overrides, e.g. "
              "['scene.stages=[\"fill\",\"settle\"]']")
@@ -164,6 +170,10 @@ def main():
     seeds = spec.get("seeds", [1])
     metric = spec.get("metric", "measured")
     os.makedirs(os.path.join(out, "runs"), exist_ok=True)
+    # Run a copy of the program, so that rebuilding it during a long study changes nothing.
+    copy = os.path.join(out, "facet")
+    shutil.copy2(facet, copy)
+    facet = copy
     starts = {seed: None for seed in seeds}
     if "prepare" in spec:
         # One packing per seed, made once (e.g. fill and settle); every setting starts from it,
@@ -254,34 +264,56 @@ def main():
         return [(t, statistics.fmean(at_time(c, t) for c in curves)) for t in times]
 
     by_seed = {(r["label"], r["seed"]): r for r in rows}
+    # With a prepared packing per seed, settings are compared pair by pair on the same
+    # packing; otherwise each run poured its own, and the means are compared.
+    paired = "prepare" in spec
     ref_label = spec.get("reference")
 
-    def ensemble(label, mine):
+    def ensemble(label, mine, against):
         """What the seeds say together: the flow rate over the runs that emptied the silo (or
         flowed until only dead zones were left), its
         difference from the reference's (paired by seed, on the same packing where the study
         prepares one), how many runs blocked, and the gap between the seed-averaged curves.
         The verdict against the 2 % target: 'within' if the difference and twice its standard
         error are inside 2 %, 'differs' if the difference less twice its error is outside it,
-        else 'undecided' (the noise is larger than the question)."""
+        'likely within' if the difference is inside 2 % and its standard error under 2 %, else
+        'undecided' (the noise is larger than the question). A setting with `against`
+        is paired with that setting instead: a control (the same method, perturbed by a
+        negligible amount) measures how far chaos alone moves one packing's flow rate."""
         flowed = ("complete", "stopped")  # emptied, or ran until only dead zones were left
         done = [r for r in mine if r["status"] in flowed]
         flows = [r["flow_kg_s"] for r in done]
         pairs = []
         for r in done:
-            ref = by_seed.get((ref_label, r["seed"]))
+            ref = by_seed.get((against, r["seed"]))
             if ref and ref["status"] in flowed and ref["flow_kg_s"] > 0:
                 pairs.append(r["flow_kg_s"] / ref["flow_kg_s"] - 1)
         d = mean(pairs)
         e = sem(pairs)
+        if not paired:
+            # Independent packings (each setting pours its own): the two means and their
+            # standard errors, not pairs.
+            theirs = [by_seed[(against, sd)]["flow_kg_s"] for sd in seeds
+                      if by_seed[(against, sd)]["status"] in flowed]
+            mt, m0 = mean(flows), mean(theirs)
+            d = mt / m0 - 1 if m0 else math.nan
+            e = math.hypot(sem(flows), sem(theirs)) / m0 if m0 else math.nan
+        failed = sorted({r["status"] for r in mine} - {"complete", "stopped", "blocked"})
+        packs = [r["packing_m"] for r in mine if not math.isnan(r["packing_m"])]
         if label == ref_label:
             verdict = "reference"
-        elif len(pairs) < 2:
-            verdict = "undecided (fewer than 2 paired runs)"
+            d, e = 0.0, math.nan
+        elif failed:
+            verdict = "failed (" + ", ".join(failed) + f" in {sum(r['status'] in failed for r in mine)}"
+            verdict += f" of {len(mine)} runs)"
+        elif (len(pairs) if paired else min(len(flows), len(theirs))) < 2:
+            verdict = "undecided (fewer than 2 runs that flowed)"
         elif abs(d) + 2 * e <= 0.02:
             verdict = "within 2 %"
         elif abs(d) - 2 * e > 0.02:
             verdict = "differs"
+        elif abs(d) <= 0.02 and e <= 0.02:
+            verdict = "likely within 2 %"  # the mean is inside, its error not yet small enough
         else:
             verdict = "undecided"
         gap = curve_gap(mean_curve([results[(label, sd)] for sd in seeds]),
@@ -289,7 +321,8 @@ def main():
         return {"emptied": len(done), "blocked": sum(r["status"] == "blocked" for r in mine),
                 "flow_mean_kg_s": mean(flows), "flow_sem_kg_s": sem(flows),
                 "flow_paired_diff": d, "flow_paired_sem": e, "pairs": len(pairs),
-                "mean_curve_gap": gap, "verdict": verdict}
+                "mean_curve_gap": gap, "verdict": verdict,
+                "packing_mean_m": mean(packs), "packing_sem_m": sem(packs)}
 
     settings = []
     noise = {}
@@ -316,7 +349,8 @@ def main():
             row["flow_error"] = mean([r["flow_error"] for r in mine])
             row["packing_error"] = mean([r["packing_error"] for r in mine])
             row["fraction"] = mean([r["fraction"] for r in mine])
-            row.update(ensemble(s["label"], mine))
+            row.update(ensemble(s["label"], mine, s.get("against", spec["reference"])))
+            row["against"] = s.get("against", spec["reference"])
         else:
             row["value"] = mean([r["value"] for r in mine])
         settings.append(row)
@@ -372,14 +406,18 @@ def main():
                          yerr=[200 * p["flow_paired_sem"] if not math.isnan(p["flow_paired_sem"])
                                else 0 for p in pts], fmt="o", capsize=3, label=g or None)
             for p in pts:
-                ax2.annotate(f"{p['label']} ({p['pairs']})", (p[ckey], 100 * p["flow_paired_diff"]),
+                vs = "" if p["against"] == spec["reference"] else f", against {p['against']}"
+                ax2.annotate(f"{p['label']} ({p['pairs']}{vs})",
+                             (p[ckey], 100 * p["flow_paired_diff"]),
                              fontsize=7, xytext=(4, 3), textcoords="offset points")
         ax2.axhspan(-2, 2, color="green", alpha=0.12, label="within 2 %")
         ax2.axhline(0, color="grey", lw=0.8)
         ax2.set_xscale("log")
         ax2.set_xlabel(ax.get_xlabel())
         ax2.set_ylabel("flow rate against the reference (%), +- 2 standard errors")
-        ax2.set_title("mean over seeds that emptied in both (number of pairs)", fontsize=9)
+        ax2.set_title("paired by seed on the same packing (number of pairs)" if paired else
+                      "mean over independent packings (number of pairs of seeds that flowed)",
+                      fontsize=9)
         ax2.legend(fontsize=7)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     chart = os.path.join(out, f"{name}.png")
@@ -394,19 +432,32 @@ def main():
     if noise:
         print(f"  noise (reference over seeds): curve {noise['curve_gap']:.3e}, flow "
               f"{noise['flow_rel_spread']:.2%}")
-        print("  the seeds together (flow over the runs that emptied; difference paired by seed):")
+        print("  the seeds together (flow over the runs that emptied; difference " +
+              ("paired by seed, on the same packing):" if paired else
+               "of the means over independent packings):"))
         for s in settings:
+            other = "the reference" if s["against"] == spec["reference"] else s["against"]
+            count = f"{s['pairs']} pairs" if paired else f"{s['emptied']} runs"
+            if not math.isnan(s["packing_mean_m"]):
+                print(f"  {s['label']:<28} packing height {s['packing_mean_m']:.4f} +- "
+                      f"{s['packing_sem_m']:.4f} m")
             print(f"  {s['label']:<28} emptied {s['emptied']}/{s['runs']}, flow "
-                  f"{s['flow_mean_kg_s']:.4g} +- {s['flow_sem_kg_s']:.2g} kg/s, against the "
-                  f"reference {s['flow_paired_diff']:+.2%} +- {s['flow_paired_sem']:.2%} "
-                  f"({s['pairs']} pairs), seed-averaged curves {s['mean_curve_gap']:.3f}: "
-                  f"{s['verdict']}")
-        within = [s for s in settings if s["verdict"] == "within 2 %"]
-        open_ = [s for s in settings if s["verdict"].startswith("undecided")]
+                  f"{s['flow_mean_kg_s']:.4g} +- {s['flow_sem_kg_s']:.2g} kg/s, against {other} "
+                  f"{s['flow_paired_diff']:+.2%} +- {s['flow_paired_sem']:.2%} ({count}), "
+                  f"seed-averaged curves {s['mean_curve_gap']:.3f}: {s['verdict']}")
+        mains = [s for s in settings if s["against"] == spec["reference"] and
+                 s["group"] != "control"]
+        within = [s for s in mains if s["verdict"] == "within 2 %"]
+        likely = [s for s in mains if s["verdict"] == "likely within 2 %"]
+        open_ = [s for s in mains if s["verdict"].startswith("undecided")]
         if within:
             best = min(within, key=lambda s: s[ckey])
             print(f"  recommended: {best['label']} (the cheapest shown within 2 % of the "
                   f"reference's flow rate)")
+        elif likely:
+            best = min(likely, key=lambda s: s[ckey])
+            print(f"  recommended: {best['label']} (the cheapest whose mean is within 2 % of the "
+                  f"reference's flow rate, with a standard error under 2 %; not yet shown)")
         elif open_:
             best = min(open_, key=lambda s: s[ckey])
             print(f"  recommended: none shown within 2 %; the cheapest not shown to differ is "

@@ -515,3 +515,22 @@ TEST_CASE("Bullet's baseline: a ball rests on the gate, and falls freely once it
   // Semi-implicit Euler from rest: the drop after n steps is g dt^2 n (n + 1) / 2.
   CHECK_THAT(z0 - st.x[ball].z(), WithinRel(9.81 * dt * dt * n * (n + 1) / 2, 1e-2));
 }
+
+TEST_CASE("facet check warns when polyhedra leave through an orifice of a few diameters",
+          "[scene]") {
+  const std::string die =
+      "particles.ball.shape=\"" + std::string(FACET_SOURCE_DIR) + "/shapes/d6_rounded.obj\"";
+  auto describe = [&](const std::vector<std::string>& sets) {
+    const Scene sc = loadScene(writeScene("narrow", kBase), sets);
+    BuiltScene b;
+    buildScene(sc, b);
+    return describeScene(sc, b);
+  };
+  // Cubes sized to an equivalent-volume diameter of 7.5 mm: the 0.04 m orifice is 5.3 of them.
+  const std::string narrow = describe({die, "particles.ball.diameter=0.0075"});
+  CHECK_THAT(narrow, Contains("is 5.3 equivalent diameters of the largest polyhedron"));
+  // Twice the orifice (10.6 diameters), or spheres through the narrow one: no warning.
+  CHECK_THAT(describe({die, "particles.ball.diameter=0.0075", "hopper.orifice=0.08"}),
+             !Contains("equivalent diameters"));
+  CHECK_THAT(describe({}), !Contains("equivalent diameters"));
+}

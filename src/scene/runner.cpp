@@ -602,6 +602,31 @@ SteadyFlow steadyFlow(const std::vector<CurvePoint>& curve) {
   return f;
 }
 
+// What the 60-degree dice studies found (scenes/studies/REPORT.md): through an orifice of
+// about 6 particle diameters, polyhedra block in some seeds and not others, and flow rates
+// spread widely between seeds, so one run decides nothing about a setting or an experiment.
+static std::string narrowOrificeWarning(const Scene& sc, const BuiltScene& b) {
+  if (!sc.hopper.enabled || std::count(sc.stages.begin(), sc.stages.end(), "discharge") == 0)
+    return "";
+  const Model& m = b.model;
+  double d = 0;  // the largest polyhedron's equivalent-volume diameter (m)
+  std::string name;
+  for (int i : b.particles) {
+    const Shape& sh = m.shapes[m.bodies[i].shape];
+    const double di = std::cbrt(6 * sh.volume / kPi);
+    if (sh.type == ShapeType::Polyhedron && di > d) d = di, name = sc.particles[b.set_of[i]].name;
+  }
+  const double ratio = d > 0 ? sc.hopper.orifice / d : 1e300;
+  if (ratio >= 8) return "";
+  return "the orifice (" + fmt("%.3g", sc.hopper.orifice) + " m) is " + fmt("%.2g", ratio) +
+         " equivalent diameters of the largest polyhedron ('" + name + "', " + fmt("%.3g", d) +
+         " m). Through 12 cm (5.6 of the study's d20) facet's 322 dice blocked in 8 of 42 "
+         "runs, their flow rates spread 29 % between packings, and a 1 % shorter time step "
+         "alone moved one packing's flow rate by up to 17 % "
+         "(scenes/studies/REPORT.md): compare settings or experiments over several seeds "
+         "(scripts/study.py), not one run";
+}
+
 std::string describeScene(const Scene& sc, const BuiltScene& b) {
   const Model& m = b.model;
   std::ostringstream o;
@@ -670,6 +695,8 @@ std::string describeScene(const Scene& sc, const BuiltScene& b) {
   }
   o << "\n";
   for (const std::string& w : st.warnings) o << "warning: " << w << "\n";
+  const std::string narrow = narrowOrificeWarning(sc, b);
+  if (!narrow.empty()) o << "warning: " << narrow << "\n";
   for (const std::string& n : b.notes) o << "note: " << n << "\n";
   return o.str();
 }
