@@ -271,9 +271,9 @@ def main():
 
     def ensemble(label, mine, against):
         """What the seeds say together: the flow rate over the runs that emptied the silo (or
-        flowed until only dead zones were left), its
-        difference from the reference's (paired by seed, on the same packing where the study
-        prepares one), how many runs blocked, and the gap between the seed-averaged curves.
+        flowed until only dead zones were left), its difference from the reference's (paired
+        by seed on the same packing where the study prepares one, else mean against mean),
+        how many runs blocked, and the gap between the seed-averaged curves.
         The verdict against the 2 % target: 'within' if the difference and twice its standard
         error are inside 2 %, 'differs' if the difference less twice its error is outside it,
         'likely within' if the difference is inside 2 % and its standard error under 2 %, else

@@ -306,6 +306,11 @@ int benchBaseline(int argc, char** argv) {
   if (dts.empty()) dts = {1.0 / 60, 1.0 / 240, 1e-3, 1e-4};
   const Scene sc = loadScene(path, sets);
   if (!from.empty()) {
+    if (!(rest > 0))
+      throw std::runtime_error("--rest " + std::to_string(rest) +
+                               ": expected a duration in s above 0");
+    // Each row as it is measured: the whole comparison takes minutes.
+    std::setvbuf(stdout, nullptr, _IOLBF, 0);
     BuiltScene b;
     buildScene(sc, b);
     if (b.gate < 0)
