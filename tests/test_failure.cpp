@@ -42,6 +42,20 @@ std::string dropScene() {
   return std::string(FACET_SOURCE_DIR) + "/scenes/calibration_drop_sphere.toml";
 }
 
+// A scene of rounded d6 with the study's material: `scene` goes under [scene] (after the
+// stages) or before the tables, `particles` into the [[particles]] table, `rest` after it
+// (walls, [run]).
+std::string dieScene(const std::string& scene, const std::string& particles,
+                     const std::string& rest) {
+  return "[scene]\nstages = [\"run\"]\n" + scene +
+         "[[material]]\nname = \"d6\"\ndensity = 1170\nkn = 5e4\nrestitution = 0.54\n"
+         "friction = 0.28\n[[particles]]\nshape = \"" +
+         std::string(FACET_SOURCE_DIR) + "/shapes/d6_rounded.obj\"\nmaterial = \"d6\"\n" +
+         particles + rest;
+}
+
+const char* kFloor = "[[wall]]\ntype = \"plane\"\nmaterial = \"d6\"\n";
+
 }  // namespace
 
 TEST_CASE("time steps past the limit: safe up to the predicted limit, stopped when it blows up",
@@ -137,15 +151,9 @@ TEST_CASE("a rounded die thrown at a wall: the rebound is right or the run stops
   for (double v : {1.0, 5.0, 20.0, 60.0}) {
     INFO("impact at " << v << " m/s");
     const std::string text =
-        "[scene]\nstages = [\"run\"]\ngravity = [0, 0, 0]\n"
-        "[[material]]\nname = \"d6\"\ndensity = 1170\nkn = 5e4\nrestitution = 0.54\nfriction = "
-        "0.28\n"
-        "[[particles]]\nshape = \"" +
-        std::string(FACET_SOURCE_DIR) +
-        "/shapes/d6_rounded.obj\"\n"
-        "material = \"d6\"\npositions = [[0, 0, 0.0085]]\nvelocity = [0, 0, -" +
-        std::to_string(v) +
-        "]\n[[wall]]\ntype = \"plane\"\nmaterial = \"d6\"\n[run]\nduration = 0.01\n";
+        dieScene("gravity = [0, 0, 0]\n",
+                 "positions = [[0, 0, 0.0085]]\nvelocity = [0, 0, -" + std::to_string(v) + "]\n",
+                 std::string(kFloor) + "[run]\nduration = 0.01\n");
     const RunResult r = runText("throw", text);
     if (r.status == "complete") {
       ++rebounds;
@@ -165,13 +173,9 @@ TEST_CASE("a die at rest held by one contact point rocks; with its patch it stay
   // and stays; with one point per pair (the deepest corner) the support jumps from corner to
   // corner and the die keeps rocking: a cheap model's failure, measured as spin.
   auto spin = [&](const char* points) {
-    const std::string text =
-        std::string("[scene]\nstages = [\"run\"]\n[method]\ncontact_points = \"") + points +
-        "\"\n[[material]]\nname = \"d6\"\ndensity = 1170\nkn = 5e4\nrestitution = 0.54\n"
-        "friction = 0.28\n[[particles]]\nshape = \"" +
-        std::string(FACET_SOURCE_DIR) +
-        "/shapes/d6_rounded.obj\"\nmaterial = \"d6\"\npositions = [[0, 0, 0.00786]]\n"
-        "[[wall]]\ntype = \"plane\"\nmaterial = \"d6\"\n[run]\nduration = 1.0\n";
+    const std::string text = dieScene(
+        std::string("[method]\ncontact_points = \"") + points + "\"\n",
+        "positions = [[0, 0, 0.00786]]\n", std::string(kFloor) + "[run]\nduration = 1.0\n");
     const auto l = loadText("rock", text);
     const Scene& sc = l->scene;
     BuiltScene& b = l->built;
@@ -200,15 +204,8 @@ TEST_CASE("a stack at rest: no creep and no energy drift over a long settle", "[
   for (int k = 0; k < 3; ++k)
     pos += (k ? ", " : "") + std::string("[0, 0, ") +
            std::to_string(0.5 * h + k * h + 2e-6 * (k + 1)) + "]";
-  const std::string text =
-      "[scene]\nstages = [\"run\"]\n[[material]]\nname = \"d6\"\ndensity = 1170\nkn = 5e4\n"
-      "restitution = 0.54\nfriction = 0.28\n[[particles]]\nshape = \"" +
-      std::string(FACET_SOURCE_DIR) +
-      "/shapes/d6_rounded.obj\"\nmaterial = \"d6\"\ncount = 3\n"
-      "positions = [" +
-      pos +
-      "]\n[[wall]]\ntype = \"plane\"\nmaterial = \"d6\"\n"
-      "[run]\nduration = 2.0\n";
+  const std::string text = dieScene("", "count = 3\npositions = [" + pos + "]\n",
+                                    std::string(kFloor) + "[run]\nduration = 2.0\n");
   const auto l = loadText("stack", text);
   const Scene& sc = l->scene;
   BuiltScene& b = l->built;
@@ -280,16 +277,11 @@ TEST_CASE("a die thrown at a thin wall never passes through unseen", "[failure]"
   // each throw either bounces back to the side it came from or stops on a guard.
   for (double v : {1.0, 5.0, 20.0, 100.0}) {
     INFO("thrown at " << v << " m/s");
-    const std::string text =
-        "[scene]\nstages = [\"run\"]\ngravity = [0, 0, 0]\n[[material]]\nname = \"d6\"\n"
-        "density = 1170\nkn = 5e4\nrestitution = 0.54\nfriction = 0.28\n[[particles]]\nshape = \"" +
-        std::string(FACET_SOURCE_DIR) +
-        "/shapes/d6_rounded.obj\"\nmaterial = \"d6\"\n"
-        "positions = [[-0.012, 0, 0]]\nvelocity = [" +
-        std::to_string(v) +
-        ", 0, 0]\n"
+    const std::string text = dieScene(
+        "gravity = [0, 0, 0]\n",
+        "positions = [[-0.012, 0, 0]]\nvelocity = [" + std::to_string(v) + ", 0, 0]\n",
         "[[wall]]\ntype = \"box\"\ncenter = [0, 0, 0]\nhalf_extents = [0.001, 0.05, 0.05]\n"
-        "material = \"d6\"\n[run]\nduration = 0.02\n";
+        "material = \"d6\"\n[run]\nduration = 0.02\n");
     const auto l = loadText("thin_wall", text);
     const Scene& sc = l->scene;
     BuiltScene& b = l->built;
