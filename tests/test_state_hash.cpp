@@ -1,0 +1,113 @@
+// Pinned state hashes: the full state (positions, orientations, velocities, angular momenta,
+// active flags and spring history) after a fixed number of steps of three scenes, compared
+// with constants kept here. Any change to the physics, to the order of floating-point
+// operations or to what a stage does changes them: a commit that changes one must say why.
+// Box2D and Jolt pin their determinism the same way.
+#include <algorithm>
+#include <atomic>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "core/scenarios.h"
+#include "core/world.h"
+#include "scene/runner.h"
+
+using namespace facet;
+
+namespace {
+
+struct Fnv {
+  uint64_t h = 1469598103934665603ull;
+  void bytes(const void* p, size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
+  }
+  void num(double x) { bytes(&x, sizeof x); }
+  void vec(const Vec3& v) {
+    for (int k = 0; k < 3; ++k) num(v[k]);
+  }
+};
+
+uint64_t hashState(const State& s) {
+  Fnv f;
+  f.num(s.time);
+  f.bytes(&s.step, sizeof s.step);
+  for (size_t i = 0; i < s.x.size(); ++i) {
+    f.vec(s.x[i]);
+    f.num(s.q[i].w()), f.num(s.q[i].x()), f.num(s.q[i].y()), f.num(s.q[i].z());
+    f.vec(s.v[i]);
+    f.vec(s.L[i]);
+    f.bytes(&s.active[i], 1);
+  }
+  std::vector<uint64_t> keys;
+  for (const auto& kv : s.history) keys.push_back(kv.first);
+  std::sort(keys.begin(), keys.end());
+  for (uint64_t k : keys) {
+    f.bytes(&k, sizeof k);
+    f.vec(s.history.at(k).tangential);
+    f.vec(s.history.at(k).rolling);
+  }
+  return f.h;
+}
+
+// Runs a scene file's stages for `duration` (s, rounded to whole steps) and returns the
+// state's hash.
+uint64_t sceneHash(const std::string& path, double duration, long* active = nullptr) {
+  const Scene sc = loadScene(path);
+  BuiltScene b;
+  buildScene(sc, b);
+  const long steps = std::lround(duration / b.model.options.dt);
+  std::atomic<bool> stop{false};
+  uint64_t h = 0;
+  long n = 0;
+  RunOptions o;
+  o.stop = &stop;
+  o.frame_interval = 1e-12;  // every step
+  o.on_frame = [&](const Simulator& sim) {
+    if (sim.state().step != steps) return;
+    h = hashState(sim.state());
+    for (int i : b.particles) n += sim.state().active[i];
+    stop = true;
+  };
+  const RunResult r = runScene(sc, b, o);
+  INFO(r.message);
+  REQUIRE(r.status == "interrupted");
+  if (active) *active = n;
+  return h;
+}
+
+}  // namespace
+
+TEST_CASE("pinned state hash: the main job's first 0.3 s", "[hash]") {
+  long active = 0;
+  const uint64_t h = sceneHash(FACET_SOURCE_DIR "/scenes/demo.toml", 0.3, &active);
+  std::printf("demo hash after 0.3 s: 0x%016llx (%ld dice in)\n",
+              static_cast<unsigned long long>(h), active);
+  CHECK(active > 100);  // 400 dice/s poured: most of the 161 are in
+  CHECK(h == 0xdab9ea2b80954408ull);
+}
+
+TEST_CASE("pinned state hash: the dice heap of facet bench heap", "[hash]") {
+  Model m;
+  const int first = buildDiceHeap(m, 1);
+  m.finalize();
+  Simulator sim(m);
+  placeOnGrid(sim, first, 0.10, 0.10, 0.027, 0.002, 7);
+  for (int k = 0; k < 15000; ++k) sim.step();  // 0.15 s: the first layers have landed
+  const uint64_t h = hashState(sim.state());
+  std::printf("heap hash after 15000 steps: 0x%016llx, %zu contact points\n",
+              static_cast<unsigned long long>(h), sim.contactPoints().size());
+  CHECK(sim.contactPoints().size() > 100);
+  CHECK(h == 0x557526c49491e370ull);
+}
+
+TEST_CASE("pinned state hash: a 2D hopper of cohesive discs and pentagons", "[hash]") {
+  long active = 0;
+  const uint64_t h = sceneHash(FACET_SOURCE_DIR "/tests/data/hash_2d.toml", 0.4, &active);
+  std::printf("2D hash after 0.4 s: 0x%016llx (%ld particles in)\n",
+              static_cast<unsigned long long>(h), active);
+  CHECK(active > 40);
+  CHECK(h == 0x20db4b5ed092e592ull);
+}
