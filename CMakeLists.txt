@@ -22,34 +22,59 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 set(FACET_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 
+# The physics: geometry at the bottom; collision and contact laws see geometry and plain
+# records; the core step composes them (README, Layout). Bullet is private to it.
 add_library(facet_core STATIC
   src/geometry/hull.cpp
   src/geometry/polyhedron.cpp
   src/geometry/mass_properties.cpp
   src/geometry/dice.cpp
+  src/geometry/shape.cpp
   src/integrate/integrator.cpp
   src/collision/exact_manifold.cpp
   src/collision/sphere_contacts.cpp
   src/collision/patch.cpp
-  src/collision/bullet_world.cpp
-  src/collision/bullet_dynamics.cpp
+  src/collision/collision_world.cpp
   src/contact/materials.cpp
   src/contact/laws.cpp
   src/contact/restitution.cpp
   src/core/model.cpp
-  src/core/world.cpp
-  src/core/scenarios.cpp
-  src/core/files.cpp
+  src/core/state.cpp
+  src/core/bodies.cpp
+  src/core/profile.cpp
+  src/core/workspace.cpp
+  src/core/simulator.cpp
+  src/core/step/wall_motion.cpp
+  src/core/step/kick.cpp
+  src/core/step/drift.cpp
+  src/core/step/collide.cpp
+  src/core/step/contact_forces.cpp
+  src/core/step/body_forces.cpp
+  src/core/step/guards.cpp
+)
+target_include_directories(facet_core PUBLIC src)
+target_link_libraries(facet_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::BULLET)
+target_compile_options(facet_core PRIVATE ${FACET_WARNINGS})
+
+# Above the core: shapes from files (assimp), scene files (toml++), the run's stages and
+# observers, the output writers.
+add_library(facet_scene STATIC
   src/shapes/mesh_io.cpp
   src/shapes/library.cpp
+  src/io/files.cpp
+  src/io/snapshot.cpp
+  src/io/vtk.cpp
   src/scene/scene.cpp
-  src/scene/snapshot.cpp
   src/scene/runner.cpp
   src/scene/measure.cpp
 )
-target_include_directories(facet_core PUBLIC src)
-target_link_libraries(facet_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::BULLET PkgConfig::ASSIMP PkgConfig::TOMLPP)
-target_compile_options(facet_core PRIVATE ${FACET_WARNINGS})
+target_link_libraries(facet_scene PUBLIC facet_core PRIVATE PkgConfig::ASSIMP PkgConfig::TOMLPP)
+target_compile_options(facet_scene PRIVATE ${FACET_WARNINGS})
+
+# Benchmark fixtures and Bullet's own dynamics (the baseline): outside the core.
+add_library(facet_bench STATIC src/bench/scenarios.cpp src/bench/bullet_dynamics.cpp)
+target_link_libraries(facet_bench PUBLIC facet_core PRIVATE PkgConfig::BULLET)
+target_compile_options(facet_bench PRIVATE ${FACET_WARNINGS})
 
 option(FACET_RENDER "Build the OSMesa renderer (render/) and the facet render command" ON)
 if(FACET_RENDER)
@@ -58,12 +83,12 @@ if(FACET_RENDER)
   add_library(facet_render STATIC render/image.cpp render/renderer.cpp render/movie.cpp
               render/compare.cpp render/recorder.cpp)
   target_include_directories(facet_render PUBLIC render)
-  target_link_libraries(facet_render PUBLIC facet_core PRIVATE PkgConfig::OSMESA PkgConfig::LIBPNG)
+  target_link_libraries(facet_render PUBLIC facet_scene PRIVATE PkgConfig::OSMESA PkgConfig::LIBPNG)
   target_compile_options(facet_render PRIVATE ${FACET_WARNINGS})
 endif()
 
 add_executable(facet src/cli/main.cpp src/cli/bench.cpp src/cli/shapes_cmd.cpp src/cli/run_cmd.cpp)
-target_link_libraries(facet PRIVATE facet_core)
+target_link_libraries(facet PRIVATE facet_scene facet_bench)
 if(FACET_RENDER)
   target_sources(facet PRIVATE src/cli/render_cmd.cpp)
   target_link_libraries(facet PRIVATE facet_render)
@@ -82,7 +107,7 @@ if(FACET_BUILD_TESTS)
     tests/main.cpp
     ${FACET_TEST_SOURCES}
   )
-  target_link_libraries(facet_tests PRIVATE facet_core Catch2::Catch2 PkgConfig::BULLET)
+  target_link_libraries(facet_tests PRIVATE facet_scene facet_bench Catch2::Catch2 PkgConfig::BULLET)
   if(FACET_RENDER)
     target_link_libraries(facet_tests PRIVATE facet_render)
   endif()

@@ -2,9 +2,9 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "bench/scenarios.h"
 #include "contact/restitution.h"
-#include "core/scenarios.h"
-#include "core/world.h"
+#include "core/simulator.h"
 
 using namespace facet;
 
@@ -30,10 +30,10 @@ Impact impact(const Material& mat, bool wall, double v0, double dt) {
   m.finalize(v0);
   Simulator sim(m);
   sim.setPose(a, Vec3(0, 0, 0.0105), Quat::Identity());
-  sim.state().v[a] = Vec3(0, 0, -v0);
+  sim.setVelocity(a, Vec3(0, 0, -v0));
   if (!wall) {
     sim.setPose(b, Vec3(0, 0, -0.0105), Quat::Identity());
-    sim.state().v[b] = Vec3(0, 0, v0);
+    sim.setVelocity(b, Vec3(0, 0, v0));
   }
   const double vrel0 = wall ? v0 : 2 * v0;
   Impact r{0, 0, 0};

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <memory>
 
-#include "core/world.h"
+#include "core/simulator.h"
 #include "geometry/dice.h"
 #include "scene/runner.h"
 

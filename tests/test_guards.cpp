@@ -1,8 +1,8 @@
 // Stability guards: the time-step limit, the steps-per-contact warning, blow-up detection.
 #include <catch2/catch.hpp>
 
-#include "core/scenarios.h"
-#include "core/world.h"
+#include "bench/scenarios.h"
+#include "core/simulator.h"
 
 using namespace facet;
 using Catch::Matchers::Contains;
@@ -80,11 +80,11 @@ TEST_CASE("an impact too fast for the stiffness stops on the overlap guard", "[g
   m.finalize();
   Simulator sim(m);
   sim.setPose(0, Vec3(0, 0, 0.0102), Quat::Identity());
-  sim.state().v[0] = Vec3(0, 0, -30);  // peak overlap v sqrt(m/k) = 1 cm: half the sphere
+  sim.setVelocity(0, Vec3(0, 0, -30));  // peak overlap v sqrt(m/k) = 1 cm: half the sphere
   REQUIRE_THROWS_WITH(sim.run(0.01), Contains("overlap") && Contains("exceeds the limit"));
   // The same impact at 1 m/s is fine.
   Simulator ok(m);
   ok.setPose(0, Vec3(0, 0, 0.0102), Quat::Identity());
-  ok.state().v[0] = Vec3(0, 0, -1);
+  ok.setVelocity(0, Vec3(0, 0, -1));
   REQUIRE_NOTHROW(ok.run(0.01));
 }

@@ -2,7 +2,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "core/world.h"
+#include "core/simulator.h"
 #include "integrate/integrator.h"
 
 using namespace facet;
@@ -125,9 +125,8 @@ TEST_CASE("2D mode moves in x-z and rotates about y only", "[integrator]") {
   FreeBrick b(1e-4);
   b.model.options.two_d = true;
   Simulator sim(b.model);
-  sim.state().v[b.body] = Vec3(1, 1, 1);
+  sim.setVelocity(b.body, Vec3(1, 1, 1));
   sim.setAngularVelocity(b.body, Vec3(3, 5, 7));
-  sim.state().L[b.body] = Vec3(0, sim.state().L[b.body].y(), 0);
   for (int k = 0; k < 1000; ++k) sim.step();
   CHECK(sim.state().x[b.body].y() == 0);
   const Vec3 axis = Eigen::AngleAxisd(sim.state().q[b.body]).axis();

@@ -6,9 +6,9 @@
 #include <map>
 #include <random>
 
+#include "bench/scenarios.h"
 #include "collision/exact_manifold.h"
-#include "core/scenarios.h"
-#include "core/world.h"
+#include "core/simulator.h"
 
 using namespace facet;
 

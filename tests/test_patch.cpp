@@ -3,9 +3,9 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "bench/scenarios.h"
 #include "collision/exact_manifold.h"
 #include "collision/patch.h"
-#include "core/scenarios.h"
 
 using namespace facet;
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstring>
 
-#include "core/scenarios.h"
-#include "core/world.h"
+#include "bench/scenarios.h"
+#include "core/simulator.h"
 
 using namespace facet;
 
@@ -121,7 +121,7 @@ TEST_CASE("a sphere launched without spin reaches rolling at 5/7 of its speed", 
     Simulator sim(w.m);
     const double mass = w.m.bodies[0].mass;
     sim.setPose(0, Vec3(0, 0, 0.01 - mass * g0 / 5e4), Quat::Identity());
-    sim.state().v[0] = Vec3(1.0, 0, 0);
+    sim.setVelocity(0, Vec3(1.0, 0, 0));
     sim.run(0.5);
     INFO("mu " << mu << ": final speed " << sim.state().v[0].x());
     CHECK(std::abs(sim.state().v[0].x() - 5.0 / 7.0) < 0.005 * 5.0 / 7.0);
@@ -135,7 +135,7 @@ TEST_CASE("rolling resistance stops a rolling sphere in 7 v0^2 / (10 mu_r g)", "
     Simulator sim(w.m);
     const double mass = w.m.bodies[0].mass;
     sim.setPose(0, Vec3(0, 0, R - mass * g0 / 5e4), Quat::Identity());
-    sim.state().v[0] = Vec3(v0, 0, 0);
+    sim.setVelocity(0, Vec3(v0, 0, 0));
     sim.setAngularVelocity(0, Vec3(0, v0 / R, 0));
     double t = 0;
     while (sim.state().v[0].x() > 1e-4 && t < 10) {
@@ -266,7 +266,7 @@ TEST_CASE("cohesion: equilibrium overlap fc/kn, pull-off force fc, no energy gai
   m.finalize();
   Simulator sim(m);
   sim.setPose(s, Vec3(0, 0, R + 1e-3), Quat::Identity());
-  sim.state().v[s] = Vec3(0, 0, -0.5);
+  sim.setVelocity(s, Vec3(0, 0, -0.5));
   sim.run(0.01);
   const double vout = sim.state().v[s].z();
   const double expect = std::sqrt(0.25);  // the cohesive well is symmetric in and out
@@ -285,7 +285,7 @@ TEST_CASE("e = 1 without friction conserves energy", "[physics]") {
   Simulator sim(m);
   placeOnGrid(sim, 0, 0.04, 0.04, 0.025, 0.001, 3);
   for (int i = 0; i < 30; ++i)
-    sim.state().v[i] = Vec3(0.3 * ((i * 7) % 5 - 2), 0.2 * ((i * 3) % 5 - 2), 0);
+    sim.setVelocity(i, Vec3(0.3 * ((i * 7) % 5 - 2), 0.2 * ((i * 3) % 5 - 2), 0));
   const double e0 = sim.kineticEnergy() + sim.potentialEnergy();
   double worst = 0;
   for (int k = 0; k < 30000; ++k) {

@@ -10,7 +10,7 @@
 #include <memory>
 
 #include "compare.h"
-#include "core/world.h"
+#include "core/simulator.h"
 #include "geometry/dice.h"
 #include "movie.h"
 #include "renderer.h"

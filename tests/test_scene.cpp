@@ -8,10 +8,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "collision/bullet_dynamics.h"
-#include "core/world.h"
+#include "bench/bullet_dynamics.h"
+#include "core/simulator.h"
+#include "io/snapshot.h"
 #include "scene/runner.h"
-#include "scene/snapshot.h"
 
 using namespace facet;
 using Catch::Matchers::Contains;
@@ -242,7 +242,7 @@ TEST_CASE("fill: particles enter without initial overlap", "[scene]") {
   INFO(r.message);
   REQUIRE(r.status == "complete");
   SnapshotInfo info;
-  const State s = readSnapshot(o.out_dir + "/final.facet", b.model.bodies.size(), info);
+  const State s = readSnapshot(o.out_dir + "/final.facet", b.model, info);
   int active = 0;
   for (int i : b.particles) {
     active += s.active[i];
@@ -304,7 +304,7 @@ TEST_CASE("a snapshot reloads: the discharge from it matches the uninterrupted r
   BuiltScene b3;
   buildScene(loadScene(path, {"particles.ball.count=5"}), b3);
   SnapshotInfo info;
-  CHECK_THROWS_WITH(readSnapshot(o2.from, b3.model.bodies.size(), info), Contains("bodies"));
+  CHECK_THROWS_WITH(readSnapshot(o2.from, b3.model, info), Contains("bodies"));
 }
 
 TEST_CASE("Ctrl-C stops the run cleanly: complete files that say where it stopped", "[scene]") {
@@ -410,7 +410,7 @@ TEST_CASE("a wall from a mesh file: a sphere rests on its triangles at z = R - m
   const RunResult r = runScene(sc, b, o);
   REQUIRE(r.status == "complete");
   SnapshotInfo info;
-  const State s = readSnapshot(o.out_dir + "/final.facet", b.model.bodies.size(), info);
+  const State s = readSnapshot(o.out_dir + "/final.facet", b.model, info);
   const double m = 1000 * kPi / 6 * 1e-6, R = 0.005;
   CHECK_THAT(s.x[b.particles[0]].z(), WithinAbs(R - m * 9.81 / 1e4, 1e-7));
   CHECK(s.v[b.particles[0]].norm() < 1e-4);

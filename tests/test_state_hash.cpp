@@ -10,47 +10,14 @@
 #include <cstdio>
 #include <cstring>
 
-#include "core/scenarios.h"
-#include "core/world.h"
+#include "bench/scenarios.h"
+#include "core/simulator.h"
+#include "core/state.h"
 #include "scene/runner.h"
 
 using namespace facet;
 
 namespace {
-
-struct Fnv {
-  uint64_t h = 1469598103934665603ull;
-  void bytes(const void* p, size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
-  }
-  void num(double x) { bytes(&x, sizeof x); }
-  void vec(const Vec3& v) {
-    for (int k = 0; k < 3; ++k) num(v[k]);
-  }
-};
-
-uint64_t hashState(const State& s) {
-  Fnv f;
-  f.num(s.time);
-  f.bytes(&s.step, sizeof s.step);
-  for (size_t i = 0; i < s.x.size(); ++i) {
-    f.vec(s.x[i]);
-    f.num(s.q[i].w()), f.num(s.q[i].x()), f.num(s.q[i].y()), f.num(s.q[i].z());
-    f.vec(s.v[i]);
-    f.vec(s.L[i]);
-    f.bytes(&s.active[i], 1);
-  }
-  std::vector<uint64_t> keys;
-  for (const auto& kv : s.history) keys.push_back(kv.first);
-  std::sort(keys.begin(), keys.end());
-  for (uint64_t k : keys) {
-    f.bytes(&k, sizeof k);
-    f.vec(s.history.at(k).tangential);
-    f.vec(s.history.at(k).rolling);
-  }
-  return f.h;
-}
 
 // Runs a scene file's stages for `duration` (s, rounded to whole steps) and returns the
 // state's hash.
@@ -67,7 +34,7 @@ uint64_t sceneHash(const std::string& path, double duration, long* active = null
   o.frame_interval = 1e-12;  // every step
   o.on_frame = [&](const Simulator& sim) {
     if (sim.state().step != steps) return;
-    h = hashState(sim.state());
+    h = stateHash(sim.state());
     for (int i : b.particles) n += sim.state().active[i];
     stop = true;
   };
@@ -96,7 +63,7 @@ TEST_CASE("pinned state hash: the dice heap of facet bench heap", "[hash]") {
   Simulator sim(m);
   placeOnGrid(sim, first, 0.10, 0.10, 0.027, 0.002, 7);
   for (int k = 0; k < 15000; ++k) sim.step();  // 0.15 s: the first layers have landed
-  const uint64_t h = hashState(sim.state());
+  const uint64_t h = stateHash(sim.state());
   std::printf("heap hash after 15000 steps: 0x%016llx, %zu contact points\n",
               static_cast<unsigned long long>(h), sim.contactPoints().size());
   CHECK(sim.contactPoints().size() > 100);

@@ -9,28 +9,26 @@
 #include <string>
 #include <vector>
 
+#include "bench/bullet_dynamics.h"
+#include "bench/scenarios.h"
 #include "cli/commands.h"
-#include "collision/bullet_dynamics.h"
-#include "core/scenarios.h"
-#include "core/world.h"
+#include "core/simulator.h"
+#include "io/snapshot.h"
 #include "scene/runner.h"
-#include "scene/snapshot.h"
 
 namespace facet::cli {
 namespace {
 
+// The step's profile by stage, in the names of core/profile.h.
 void report(const char* what, const Simulator& sim, int contacts) {
-  const StageTimes& t = sim.times();
+  const Profile& t = sim.profile();
   const double n = static_cast<double>(t.steps);
   auto ms = [&](double s) { return 1e3 * s / n; };
   std::printf("%s: %ld steps, %d contact points in the last step, dt = %g s\n", what, t.steps,
               contacts, sim.model().options.dt);
-  std::printf("  broadphase   %8.4f ms/step\n", ms(t.broadphase));
-  std::printf("  narrowphase  %8.4f ms/step\n", ms(t.narrowphase));
-  std::printf("  manifold     %8.4f ms/step\n", ms(t.manifold));
-  std::printf("  forces       %8.4f ms/step\n", ms(t.forces));
-  std::printf("  integration  %8.4f ms/step\n", ms(t.integration));
-  std::printf("  whole step   %8.4f ms/step\n", ms(t.total()));
+  for (int k = 0; k < kStageCount; ++k)
+    std::printf("  %-15s %8.4f ms/step\n", stageName(static_cast<Stage>(k)), ms(t.seconds[k]));
+  std::printf("  %-15s %8.4f ms/step\n", "whole step", ms(t.total()));
   std::printf("  ratio of whole step to collision detection: %.3f\n", t.total() / t.detection());
 }
 
@@ -119,13 +117,10 @@ RestNumbers restNumbers(const BuiltScene& b, const State& start, const State& no
   int n = 0;
   for (int i : b.particles) {
     if (!start.active[i]) continue;
-    const Body& body = b.model.bodies[i];
     const double d = (now.x[i] - start.x[i]).norm();
     r.max_creep = std::max(r.max_creep, d);
     r.mean_creep += d;
-    const Vec3 wb = now.q[i].conjugate() * now.w[i];  // body frame, where the inertia is
-    r.ke_per_particle +=
-        0.5 * body.mass * now.v[i].squaredNorm() + 0.5 * wb.dot(body.inertia.cwiseProduct(wb));
+    r.ke_per_particle += kineticEnergy(b.model, now, i);
     ++n;
   }
   if (n > 0) r.mean_creep /= n, r.ke_per_particle /= n;
@@ -141,7 +136,7 @@ int benchBaselineHopper(const std::string& path, const std::vector<std::string>&
                         const Scene& sc, BuiltScene& b, const std::string& from,
                         const std::vector<double>& dts, double rest) {
   SnapshotInfo info;
-  const State start = readSnapshot(from, b.model.bodies.size(), info);
+  const State start = readSnapshot(from, b.model, info);
   if (info.stage_done != "settle")
     throw std::runtime_error(
         from + ": expected a snapshot taken after settling (its last stage is '" +
@@ -193,7 +188,7 @@ int benchBaselineHopper(const std::string& path, const std::vector<std::string>&
     buildScene(sv, bv);
     const auto t0 = Clock::now();
     Simulator sim(bv.model);
-    sim.setTiming(false);
+    sim.setProfiling(false);
     sim.restore(start);
     const double dt = bv.model.options.dt;
     long steps = 0;
@@ -396,15 +391,15 @@ int bench(int argc, char** argv) {
   std::printf("settling the %s...\n", which.c_str());
   std::fflush(stdout);
   const auto t0 = std::chrono::steady_clock::now();
-  sim.setTiming(false);
+  sim.setProfiling(false);
   const double ts = settle(sim, 1e-7, 1.5, [](double t, double ke) {
     std::fprintf(stderr, "\r  t = %.3f s, kinetic energy %.3e J   ", t, ke);
   });
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::fprintf(stderr, "\n");
   std::printf("settled for %.3f s of simulated time in %.1f s wall time\n", ts, wall);
-  sim.setTiming(true);
-  sim.resetTimes();
+  sim.setProfiling(true);
+  sim.resetProfile();
   for (int k = 0; k < measure; ++k) sim.step();
   report(which.c_str(), sim, static_cast<int>(sim.contactPoints().size()));
   return 0;

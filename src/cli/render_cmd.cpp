@@ -11,11 +11,11 @@
 
 #include "cli/commands.h"
 #include "compare.h"
-#include "core/world.h"
+#include "core/simulator.h"
 #include "movie.h"
 #include "renderer.h"
 #include "scene/runner.h"
-#include "scene/snapshot.h"
+#include "io/snapshot.h"
 
 namespace facet::cli {
 
@@ -107,7 +107,7 @@ int render(int argc, char** argv) {
     std::vector<std::string> names;
     for (const std::string& s : snaps) {
       SnapshotInfo info;
-      states.push_back(readSnapshot(s, b.model.bodies.size(), info));
+      states.push_back(readSnapshot(s, b.model, info));
       names.push_back(s);
     }
     for (size_t k = 0; k < photos.size(); ++k) {
@@ -136,7 +136,7 @@ int render(int argc, char** argv) {
   int n = 0;
   for (const std::string& s : snaps) {
     SnapshotInfo info;
-    const State st = readSnapshot(s, b.model.bodies.size(), info);
+    const State st = readSnapshot(s, b.model, info);
     const render::Image img = r.draw(view, st, cam, style);
     const std::string file = out + "/" + std::filesystem::path(s).stem().string() + ".png";
     render::writePng(file, img);

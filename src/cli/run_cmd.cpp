@@ -12,7 +12,7 @@
 #include "scene/runner.h"
 
 #ifdef FACET_HAVE_RENDER
-#include "core/world.h"
+#include "core/simulator.h"
 #include "recorder.h"
 #endif
 

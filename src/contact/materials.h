@@ -1,9 +1,10 @@
 // Materials and the pair table. Pair values are derived once, when the model is built, so
 // the force loop only looks them up.
 #pragma once
-#include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "geometry/errors.h"
 
 namespace facet {
 
@@ -48,10 +49,6 @@ struct PairOverride {
   double restitution = -1;  // < 0: keep the combined value
   double friction = -1;
   double rolling = -1;
-};
-
-struct ModelError : std::runtime_error {
-  using std::runtime_error::runtime_error;
 };
 
 class PairTable {

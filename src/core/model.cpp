@@ -11,84 +11,6 @@
 
 namespace facet {
 
-Shape makeSphere(double radius, const std::string& name) {
-  if (!(radius > 0)) throw ModelError("sphere '" + name + "': radius must be > 0 m");
-  Shape s;
-  s.name = name;
-  s.type = ShapeType::Sphere;
-  s.radius = radius;
-  s.bounding_radius = radius;
-  s.volume = 4.0 / 3.0 * kPi * radius * radius * radius;
-  const double i = 0.4 * s.volume * radius * radius;
-  s.inertia_per_density = Vec3(i, i, i);
-  return s;
-}
-
-Shape makeDisc(double radius, double thickness, const std::string& name) {
-  if (!(radius > 0)) throw ModelError("disc '" + name + "': radius must be > 0 m");
-  if (!(thickness > 0)) throw ModelError("disc '" + name + "': thickness must be > 0 m");
-  Shape s = makeSphere(radius, name);
-  s.disc = true;
-  s.volume = kPi * radius * radius * thickness;
-  const double r2 = radius * radius, t2 = thickness * thickness;
-  const double across = s.volume * (3 * r2 + t2) / 12;  // about x and z
-  s.inertia_per_density = Vec3(across, s.volume * r2 / 2, across);
-  return s;
-}
-
-Shape makePolyhedron(const ConvexPolyhedron& core, double rounding, const std::string& name,
-                     Mat3* to_body_R, Vec3* to_body_c) {
-  if (rounding < 0) throw ModelError("shape '" + name + "': rounding radius must be >= 0 m");
-  const MassProperties mp = massFromMoments(rounding > 0 ? roundedPolyhedronMoments(core, rounding)
-                                                         : polyhedronMoments(core));
-  Shape s;
-  s.name = name;
-  s.type = ShapeType::Polyhedron;
-  s.radius = rounding;
-  // Keep the input axes when they are already principal (eigenvectors of a degenerate
-  // tensor, such as a cube's, are otherwise arbitrary).
-  const Mat3& J = mp.inertiaPerDensity;
-  const bool diagonal = (J - Mat3(J.diagonal().asDiagonal())).norm() <= 1e-12 * J.norm();
-  const Mat3 R = diagonal ? Mat3::Identity() : mp.principalAxes;
-  s.core = core.transformed(R.transpose(), -R.transpose() * mp.com);
-  s.volume = mp.volume;
-  s.inertia_per_density = diagonal ? Vec3(J.diagonal()) : mp.principalPerDensity;
-  s.bounding_radius = s.core.boundingRadius() + rounding;
-  if (to_body_R) *to_body_R = R;
-  if (to_body_c) *to_body_c = mp.com;
-  return s;
-}
-
-Shape makePlane(const std::string& name) {
-  Shape s;
-  s.name = name;
-  s.type = ShapeType::Plane;
-  return s;
-}
-
-Shape makeBox(const Vec3& h, const std::string& name) {
-  std::vector<Vec3> p;
-  for (int i = 0; i < 8; ++i)
-    p.push_back({i & 1 ? h.x() : -h.x(), i & 2 ? h.y() : -h.y(), i & 4 ? h.z() : -h.z()});
-  Shape s;
-  s.name = name;
-  s.type = ShapeType::Polyhedron;
-  s.core = ConvexPolyhedron::fromPoints(p);
-  s.bounding_radius = h.norm();
-  return s;
-}
-
-Shape makeTriangle(const Vec3& a, const Vec3& b, const Vec3& c, const std::string& name) {
-  const Vec3 g = (a + b + c) / 3;
-  Shape s;
-  s.name = name;
-  s.type = ShapeType::Polyhedron;
-  s.thin = true;
-  s.core = flatPolygon({a - g, b - g, c - g});
-  s.bounding_radius = s.core.boundingRadius();
-  return s;
-}
-
 int Model::addShape(const Shape& s) {
   shapes.push_back(s);
   if (s.type == ShapeType::Polyhedron) has_poly_ = true;
@@ -270,7 +192,36 @@ void Model::finalize(double impact_speed) {
       << " s, dt " << options.dt << " s); about 20 or more are needed for accurate restitution";
     stability_.warnings.push_back(s.str());
   }
+  deriveStepConstants();
   finalized_ = true;
+}
+
+void Model::deriveStepConstants() {
+  cohesion_reach_m_ = 0;
+  cohesion_energy_per_point_J_ = 0;
+  for (int i = 0; i < pairs_.size(); ++i)
+    for (int j = 0; j < pairs_.size(); ++j) {
+      const PairParams& p = pairs_.get(i, j);
+      cohesion_reach_m_ = std::max(cohesion_reach_m_, p.dc);
+      if (p.fc > 0) {
+        const double k = p.law == NormalLaw::Linear ? p.kn : 1e300;
+        cohesion_energy_per_point_J_ =
+            std::max(cohesion_energy_per_point_J_, p.fc * p.dc / 2 + p.fc * p.fc / (2 * k));
+      }
+    }
+  body_size_m_.assign(bodies.size(), 1e300);
+  planes_.clear();
+  energy_scale_J_ = 0;
+  for (size_t i = 0; i < bodies.size(); ++i) {
+    const Shape& s = shapes[bodies[i].shape];
+    if (s.type == ShapeType::Sphere)
+      body_size_m_[i] = s.radius;
+    else if (s.type == ShapeType::Polyhedron && !s.thin)
+      body_size_m_[i] = s.core.inradius() + s.radius;
+    if (s.type == ShapeType::Plane) planes_.push_back(static_cast<int>(i));
+    if (bodies[i].kind == BodyKind::Dynamic)
+      energy_scale_J_ += bodies[i].mass * options.gravity.norm() * body_size_m_[i];
+  }
 }
 
 }  // namespace facet

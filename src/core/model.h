@@ -7,42 +7,9 @@
 #include <vector>
 
 #include "contact/materials.h"
-#include "geometry/polyhedron.h"
+#include "geometry/shape.h"
 
 namespace facet {
-
-enum class ShapeType {
-  Sphere,      // radius = sphere radius; closed-form contacts
-  Polyhedron,  // core swept by a sphere of `radius` (0 = sharp)
-  Plane,       // half-space {x : n . x <= 0} in the body frame (n = +z); walls only
-};
-
-struct Shape {
-  std::string name;
-  ShapeType type = ShapeType::Sphere;
-  double radius = 0;           // sphere radius, or rounding radius of a polyhedron (m)
-  ConvexPolyhedron core;       // body frame: centre of mass at the origin, principal axes
-  double bounding_radius = 0;  // radius of the bounding sphere about the origin (m)
-  double volume = 0;           // (m^3)
-  Vec3 inertia_per_density = Vec3::Zero();  // principal moments / density (m^5)
-  bool thin = false;  // a flat polygon (triangle-mesh wall piece); both sides solid
-  bool disc = false;  // a Sphere-type disc (2D only): contacts of a circle, a cylinder's inertia
-};
-
-// Shapes in their body frame. Sphere and rounded/sharp polyhedra are centred on their
-// centre of mass with principal axes; polyhedra passed here are re-centred and rotated.
-Shape makeSphere(double radius, const std::string& name = "sphere");
-// A disc for 2D scenes: a cylinder of the given thickness with its axis along y (the 2D
-// mode's rotation axis); it touches others as the circle of `radius` in the x-z plane.
-Shape makeDisc(double radius, double thickness, const std::string& name = "disc");
-// `core` in any frame; the shape's body frame is its principal frame. `to_body` receives the
-// rotation R and offset c with x_body = R^T (x_input - c).
-Shape makePolyhedron(const ConvexPolyhedron& core, double rounding, const std::string& name,
-                     Mat3* to_body_R = nullptr, Vec3* to_body_c = nullptr);
-Shape makePlane(const std::string& name = "plane");
-Shape makeBox(const Vec3& half_extents, const std::string& name = "box");  // sharp box wall
-Shape makeTriangle(const Vec3& a, const Vec3& b, const Vec3& c,
-                   const std::string& name = "triangle");
 
 enum class BodyKind { Dynamic, Static, Kinematic };
 
@@ -139,11 +106,30 @@ class Model {
   bool finalized() const { return finalized_; }
   bool hasPolyhedra() const { return has_poly_; }
 
+  // Derived when finalized, read by the step:
+  // how far beyond touching a pair still interacts: the largest cohesion distance (m)
+  double cohesionReach() const { return cohesion_reach_m_; }
+  // the energy one cohesive contact point can release, fc dc / 2 + fc^2 / (2 kn) (J)
+  double cohesionEnergyPerPoint() const { return cohesion_energy_per_point_J_; }
+  // body i's size for the overlap and step-length guards: a sphere's radius, a polyhedron's
+  // inradius plus rounding; 1e300 for planes and thin walls (m)
+  double bodySize(int i) const { return body_size_m_[i]; }
+  // the energy guard's slack unit, the sum over particles of m |g| size (J)
+  double energyScale() const { return energy_scale_J_; }
+  // body indices of the planes (half-spaces), tested against every particle
+  const std::vector<int>& planes() const { return planes_; }
+
  private:
+  void deriveStepConstants();
   PairTable pairs_;
   StabilityInfo stability_;
   bool finalized_ = false;
   bool has_poly_ = false;
+  double cohesion_reach_m_ = 0;
+  double cohesion_energy_per_point_J_ = 0;
+  double energy_scale_J_ = 0;
+  std::vector<double> body_size_m_;
+  std::vector<int> planes_;
 };
 
 }  // namespace facet

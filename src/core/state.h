@@ -1,5 +1,7 @@
-// The mutable state of a simulation: poses, velocities, accumulated forces and the contact
-// history. Arrays are indexed by body (nbody entries each).
+// The mutable state of a simulation: everything that evolves from step to step. Restoring a
+// run is an assignment of a State, and a snapshot is a State written out (io/snapshot.h).
+// Caches that can be rebuilt from it live in core/workspace.h. Arrays are indexed by body
+// (nbody entries each).
 #pragma once
 #include <cstdint>
 #include <unordered_map>
@@ -24,16 +26,31 @@ struct State {
   std::vector<Vec3> v;    // (nbody x 3) velocity (m/s)
   std::vector<Vec3> L;    // (nbody x 3) angular momentum about the com, world frame (kg m^2/s)
   std::vector<Vec3> w;    // (nbody x 3) angular velocity, world frame (rad/s)
-  std::vector<Vec3> f;    // (nbody x 3) force accumulated this step (N)
-  std::vector<Vec3> tau;  // (nbody x 3) torque about the com accumulated this step (N m)
+  std::vector<Vec3> f;    // (nbody x 3) force on the body at `time` (N)
+  std::vector<Vec3> tau;  // (nbody x 3) torque about the com at `time` (N m)
+  // True when f and tau are the forces at this state (after a step, or a snapshot that saved
+  // them); false for a fresh state: the next step computes them first.
+  bool forces_current = false;
+  // (nbody) 2D mode: the moment of inertia about y (kg m^2), fixed when the body is placed
+  // (rotation about y leaves it unchanged; recomputing it from a later q would differ in the
+  // last bits).
+  std::vector<double> inertia_y;
   // (nbody) 1 = in the simulation. A particle not yet poured in or already discharged, or a
   // gate that has been opened, is 0: parked, never detected, not integrated.
   std::vector<uint8_t> active;
   // Contact springs keyed by (body a, body b, feature); entries not touched in a step are
   // dropped at its end (the pair separated).
   std::unordered_map<uint64_t, SpringHistory> history;
-  double wall_work = 0;     // work done on the particles by moving walls (J)
-  double energy_added = 0;  // energy of particles inserted after the start (J)
+  // Contact direction (unit, a -> b) of each rounded polyhedron pair that was close last
+  // step, keyed by historyKey(a, b, 0): the exact manifold is right for any direction, so
+  // last step's normal spares a GJK call.
+  std::unordered_map<uint64_t, Vec3> contact_normal;
+  // The energy guard's books: the mechanical energy when forces were first computed, the
+  // work moving walls have done on the particles, and the energy of particles inserted
+  // since (J).
+  double energy_reference = 0;
+  double wall_work = 0;
+  double energy_added = 0;
 };
 
 // a, b < 2^21 bodies; feature: 22 bits (see collision/contact.h).
@@ -41,5 +58,11 @@ inline uint64_t historyKey(int a, int b, uint32_t feature) {
   return (static_cast<uint64_t>(a) << 43) | (static_cast<uint64_t>(b) << 22) |
          (feature & 0x3FFFFFu);
 }
+
+// FNV-1a hash of the evolving state: time, step, positions, orientations, velocities,
+// angular momenta, active flags and the springs (in key order). Bit-for-bit equal states
+// hash equal; the pinned-hash test (tests/test_state_hash.cpp) keeps physics from changing
+// unnoticed.
+uint64_t stateHash(const State& s);
 
 }  // namespace facet

@@ -9,8 +9,10 @@
 #include <random>
 #include <sstream>
 
-#include "core/world.h"
-#include "scene/snapshot.h"
+#include "core/simulator.h"
+#include "io/files.h"
+#include "io/snapshot.h"
+#include "io/vtk.h"
 
 namespace facet {
 namespace {
@@ -70,7 +72,7 @@ class Runner {
         measure_(sc.measure, sc, b) {
     r_.dt = b.model.options.dt;
     r_.particles = static_cast<int>(b.particles.size());
-    sim_.setTiming(false);
+    sim_.setProfiling(false);
   }
 
   RunResult run() {
@@ -96,7 +98,7 @@ class Runner {
                              std::chrono::duration<double>(Clock::now() - w0).count()});
         info_.stage_done = stage_;
         if (stage_ == "settle" && !opt_.out_dir.empty())
-          writeSnapshot(opt_.out_dir + "/settled.facet", sim_, snapshotInfo());
+          writeSnapshot(opt_.out_dir + "/settled.facet", sim_.state(), snapshotInfo());
         if (r_.status != "complete") break;  // blocked or out of time: the run ends here
       }
       if (r_.status == "complete" && r_.message.empty()) r_.message = "all stages done";
@@ -177,7 +179,7 @@ class Runner {
 
   size_t resume() {
     SnapshotInfo in;
-    const State s = readSnapshot(opt_.from, b_.model.bodies.size(), in);
+    const State s = readSnapshot(opt_.from, b_.model, in);
     if (in.scene != sc_.name)
       say("note: the snapshot is of scene '" + in.scene + "', this is '" + sc_.name + "'");
     sim_.restore(s);
@@ -219,8 +221,8 @@ class Runner {
       std::filesystem::create_directories(opt_.out_dir + "/snapshots");
       char name[64];
       std::snprintf(name, sizeof name, "/snapshots/state_%04d", snapshots_++);
-      writeSnapshot(opt_.out_dir + name + ".facet", sim_, snapshotInfo());
-      if (sc_.output.vtk) writeVtk(opt_.out_dir + name + ".vtk", sim_, b_.set_of);
+      writeSnapshot(opt_.out_dir + name + ".facet", sim_.state(), snapshotInfo());
+      if (sc_.output.vtk) writeVtk(opt_.out_dir + name + ".vtk", b_.model, sim_.state(), b_.set_of);
     }
   }
 
@@ -478,8 +480,8 @@ class Runner {
           c << p.t << "," << p.particles << "," << p.mass << "," << p.fraction << "\n";
         writeFileAtomic(d + "/discharge.csv", c.str());
       }
-      writeSnapshot(d + "/final.facet", sim_, snapshotInfo());
-      if (sc_.output.vtk) writeVtk(d + "/final.vtk", sim_, b_.set_of);
+      writeSnapshot(d + "/final.facet", sim_.state(), snapshotInfo());
+      if (sc_.output.vtk) writeVtk(d + "/final.vtk", b_.model, sim_.state(), b_.set_of);
       writeFileAtomic(d + "/summary.json", summaryJson(sc_, r_));
       say("outputs in " + d + "/: summary.json, log.txt, final.facet" +
           std::string(sc_.output.vtk ? ", final.vtk" : "") +

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "core/files.h"
+#include "io/files.h"
 #include "geometry/dice.h"
 #include "geometry/mass_properties.h"
 #include "shapes/mesh_io.h"

@@ -14,7 +14,7 @@
 #include <set>
 #include <sstream>
 
-#include "core/files.h"
+#include "io/files.h"
 #include "geometry/hull.h"
 #include "geometry/mass_properties.h"
 

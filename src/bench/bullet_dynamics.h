@@ -1,7 +1,7 @@
 // The baseline a newcomer would try first: Bullet's own rigid-body dynamics (its sequential
 // impulse solver, restitution and friction per body, a fixed game-like or small step) on the
-// same model, for comparison with facet's DEM. Not facet's response; nothing else uses it.
-// Bullet types stay in the .cpp.
+// same model, for comparison with facet's DEM. Not facet's response: it lives with the
+// benchmarks, outside the core library. Bullet types stay in the .cpp.
 #pragma once
 #include <memory>
 
@@ -22,7 +22,7 @@ class BulletDynamics {
   void step(double dt);
   // Takes a body out of the world (an opened gate, a discharged particle).
   void remove(int body);
-  // The particles' poses and velocities now (walls untouched).
+  // The particles' poses, velocities and angular momenta now (walls untouched).
   void read(State& out) const;
   double time() const { return time_; }
 

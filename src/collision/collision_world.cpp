@@ -1,4 +1,4 @@
-#include "collision/bullet_world.h"
+#include "collision/collision_world.h"
 
 #include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
 #include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
@@ -14,30 +14,23 @@
 
 #include <algorithm>
 
-#include "core/model.h"
-#include "core/state.h"
+#include "collision/bullet_common.h"
 
 static_assert(sizeof(btScalar) == 8,
               "facet must link the double-precision Bullet (bullet-float64)");
 
 namespace facet {
-namespace {
-
-inline btVector3 toBt(const Vec3& v) {
-  return btVector3(v.x(), v.y(), v.z());
-}
-inline Vec3 fromBt(const btVector3& v) {
-  return Vec3(v.x(), v.y(), v.z());
-}
-inline btTransform toBt(const Vec3& x, const Quat& q) {
-  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), toBt(x));
-}
-
-}  // namespace
+// Bullet's defaults are sized for metre-scale games (0.05 m tree fattening, 0.02 m contact
+// threshold); for centimetre particles they make every pair a candidate. This world's calls
+// use the scene's broadphase margin and no threshold.
+struct ScopedTuning : ScopedBulletTuning {
+  explicit ScopedTuning(double dbvt_margin) : ScopedBulletTuning(dbvt_margin, 0) {}
+};
 
 struct CollisionWorld::Impl {
-  const Model& model;
-  double extra;
+  std::vector<CollisionBody> bodies;
+  std::vector<double> bounding_radius;  // per shape (m)
+  double reach, dbvt_margin;
   btDefaultCollisionConfiguration config;
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
@@ -48,16 +41,18 @@ struct CollisionWorld::Impl {
   btVoronoiSimplexSolver simplex;
   btGjkEpaPenetrationDepthSolver epa;
 
-  explicit Impl(const Model& m, double ex) : model(m), extra(ex) {}
+  Impl(const std::vector<CollisionBody>& b, double r, double margin)
+      : bodies(b), reach(r), dbvt_margin(margin) {}
 };
 
-CollisionWorld::CollisionWorld(const Model& model, double extra) : impl_(new Impl(model, extra)) {
-  // Bullet's defaults are sized for metre-scale games (0.05 m tree fattening, 0.02 m
-  // contact threshold); for centimetre particles they make every pair a candidate.
-  gDbvtMargin = model.options.broadphase_margin;
-  gContactBreakingThreshold = 0;
+CollisionWorld::CollisionWorld(const std::vector<Shape>& shapes,
+                               const std::vector<CollisionBody>& bodies, double reach,
+                               double broadphase_margin)
+    : impl_(new Impl(bodies, reach, broadphase_margin)) {
+  const ScopedTuning tuning(broadphase_margin);
   Impl& I = *impl_;
-  for (const Shape& s : model.shapes) {
+  for (const Shape& s : shapes) {
+    I.bounding_radius.push_back(s.bounding_radius);
     if (s.type == ShapeType::Sphere) {
       I.shapes.emplace_back(new btSphereShape(s.radius));
     } else if (s.type == ShapeType::Polyhedron) {
@@ -70,18 +65,18 @@ CollisionWorld::CollisionWorld(const Model& model, double extra) : impl_(new Imp
       I.shapes.emplace_back(nullptr);
     }
   }
-  I.objectOf.assign(model.bodies.size(), -1);
-  for (size_t b = 0; b < model.bodies.size(); ++b) {
-    const Body& body = model.bodies[b];
+  I.objectOf.assign(bodies.size(), -1);
+  for (size_t b = 0; b < bodies.size(); ++b) {
+    const CollisionBody& body = bodies[b];
     btCollisionShape* shape = I.shapes[body.shape].get();
     if (!shape) continue;
     auto obj = std::make_unique<btCollisionObject>();
     obj->setCollisionShape(shape);
     obj->setUserIndex(static_cast<int>(b));
     obj->setWorldTransform(toBt(body.x0, body.q0));
-    const bool wall = body.kind != BodyKind::Dynamic;
+    const bool wall = body.motion != CollisionBody::Dynamic;
     if (wall)
-      obj->setCollisionFlags(body.kind == BodyKind::Static
+      obj->setCollisionFlags(body.motion == CollisionBody::Static
                                  ? btCollisionObject::CF_STATIC_OBJECT
                                  : btCollisionObject::CF_KINEMATIC_OBJECT);
     const int group = wall ? btBroadphaseProxy::StaticFilter : btBroadphaseProxy::DefaultFilter;
@@ -96,25 +91,26 @@ CollisionWorld::~CollisionWorld() {
   for (auto& o : impl_->objects) impl_->world.removeCollisionObject(o.get());
 }
 
-void CollisionWorld::candidatePairs(const State& state, std::vector<std::pair<int, int>>& out) {
+void CollisionWorld::candidatePairs(const std::vector<Vec3>& x, const std::vector<Quat>& q,
+                                    bool move_static, std::vector<std::pair<int, int>>& out) {
   Impl& I = *impl_;
-  const auto& bodies = I.model.bodies;
+  const ScopedTuning tuning(I.dbvt_margin);
+  const auto& bodies = I.bodies;
   for (size_t b = 0; b < bodies.size(); ++b) {
     const int oi = I.objectOf[b];
     if (oi < 0) continue;
     btCollisionObject* obj = I.objects[oi].get();
-    if (bodies[b].kind == BodyKind::Static && state.step > 0) continue;
-    obj->setWorldTransform(toBt(state.x[b], state.q[b]));
+    if (bodies[b].motion == CollisionBody::Static && !move_static) continue;
+    obj->setWorldTransform(toBt(x[b], q[b]));
     // AABB of the bounding sphere (the same test as the exact layer's prefilter).
-    const Shape& s = I.model.shapes[bodies[b].shape];
     btVector3 lo, hi;
-    if (bodies[b].kind == BodyKind::Dynamic) {
-      const double r = s.bounding_radius + 0.5 * I.extra;
-      lo = toBt(state.x[b]) - btVector3(r, r, r);
-      hi = toBt(state.x[b]) + btVector3(r, r, r);
+    if (bodies[b].motion == CollisionBody::Dynamic) {
+      const double r = I.bounding_radius[bodies[b].shape] + 0.5 * I.reach;
+      lo = toBt(x[b]) - btVector3(r, r, r);
+      hi = toBt(x[b]) + btVector3(r, r, r);
     } else {
       obj->getCollisionShape()->getAabb(obj->getWorldTransform(), lo, hi);
-      const double r = 0.5 * I.extra;
+      const double r = 0.5 * I.reach;
       lo -= btVector3(r, r, r);
       hi += btVector3(r, r, r);
     }
@@ -136,16 +132,17 @@ void CollisionWorld::candidatePairs(const State& state, std::vector<std::pair<in
   std::sort(out.begin(), out.end());
 }
 
-bool CollisionWorld::gjkDirection(int a, int b, const State& state, Vec3& n_ab,
-                                  double& core_distance) {
+bool CollisionWorld::gjkDirection(int a, int b, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                                  const Quat& qb, Vec3& n_ab, double& core_distance) {
   Impl& I = *impl_;
-  const auto* sa = static_cast<const btConvexShape*>(I.shapes[I.model.bodies[a].shape].get());
-  const auto* sb = static_cast<const btConvexShape*>(I.shapes[I.model.bodies[b].shape].get());
+  const ScopedTuning tuning(I.dbvt_margin);
+  const auto* sa = static_cast<const btConvexShape*>(I.shapes[I.bodies[a].shape].get());
+  const auto* sb = static_cast<const btConvexShape*>(I.shapes[I.bodies[b].shape].get());
   if (!sa || !sb) return false;
   btGjkPairDetector gjk(sa, sb, &I.simplex, &I.epa);
   btGjkPairDetector::ClosestPointInput in;
-  in.m_transformA = toBt(state.x[a], state.q[a]);
-  in.m_transformB = toBt(state.x[b], state.q[b]);
+  in.m_transformA = toBt(xa, qa);
+  in.m_transformB = toBt(xb, qb);
   btPointCollector result;
   gjk.getClosestPoints(in, result, nullptr);
   if (!result.m_hasResult) return false;

@@ -1,4 +1,4 @@
-#include "collision/bullet_dynamics.h"
+#include "bench/bullet_dynamics.h"
 
 #include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
 #include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
@@ -14,15 +14,15 @@
 
 #include <vector>
 
+#include "collision/bullet_common.h"
+
 namespace facet {
 namespace {
 
-btVector3 bt(const Vec3& v) {
-  return btVector3(v.x(), v.y(), v.z());
-}
-Vec3 fromBt(const btVector3& v) {
-  return Vec3(v.x(), v.y(), v.z());
-}
+// Bullet's own defaults, as a newcomer gets them, for this baseline's calls.
+struct NewcomerTuning : ScopedBulletTuning {
+  NewcomerTuning() : ScopedBulletTuning(0.05, 0.02) {}
+};
 
 }  // namespace
 
@@ -44,13 +44,9 @@ struct BulletDynamics::Impl {
 };
 
 BulletDynamics::BulletDynamics(const Model& model, const State& start) : impl_(new Impl(model)) {
-  // Bullet's own defaults, as a newcomer gets them (facet's collision adapter tunes these
-  // process-wide globals for centimetre particles; a facet Simulator made later sets them
-  // again).
-  gContactBreakingThreshold = 0.02;
-  gDbvtMargin = 0.05;
+  const NewcomerTuning tuning;
   Impl& I = *impl_;
-  I.world.setGravity(bt(model.options.gravity));
+  I.world.setGravity(toBt(model.options.gravity));
   I.bodies.resize(model.bodies.size());
   for (size_t i = 0; i < model.bodies.size(); ++i) {
     const Body& b = model.bodies[i];
@@ -63,21 +59,21 @@ BulletDynamics::BulletDynamics(const Model& model, const State& start) : impl_(n
       shape = std::make_unique<btSphereShape>(s.radius);
     } else if (s.type == ShapeType::Plane) {
       const Vec3 n = q * Vec3::UnitZ();
-      shape = std::make_unique<btStaticPlaneShape>(bt(n), n.dot(x));
+      shape = std::make_unique<btStaticPlaneShape>(toBt(n), n.dot(x));
       x = Vec3::Zero();
       q = Quat::Identity();
     } else {
       // The rounded polyhedron as Bullet models it: the core's hull with margin = rounding.
       auto hull = std::make_unique<btConvexHullShape>();
       hull->setMargin(s.radius > 0 ? s.radius : 1e-4);
-      for (const Vec3& v : s.core.verts()) hull->addPoint(bt(v), false);
+      for (const Vec3& v : s.core.verts()) hull->addPoint(toBt(v), false);
       hull->recalcLocalAabb();
       shape = std::move(hull);
     }
     const bool dynamic = b.kind == BodyKind::Dynamic;
     const btScalar mass = dynamic ? b.mass : 0;
-    const btVector3 inertia = dynamic ? bt(b.inertia) : btVector3(0, 0, 0);
-    btTransform t(btQuaternion(q.x(), q.y(), q.z(), q.w()), bt(x));
+    const btVector3 inertia = dynamic ? toBt(b.inertia) : btVector3(0, 0, 0);
+    const btTransform t = toBt(x, q);
     auto motion = std::make_unique<btDefaultMotionState>(t);
     btRigidBody::btRigidBodyConstructionInfo info(mass, motion.get(), shape.get(), inertia);
     const Material& mat = model.materials[b.material];
@@ -86,8 +82,8 @@ BulletDynamics::BulletDynamics(const Model& model, const State& start) : impl_(n
     info.m_rollingFriction = dynamic ? mat.rolling : 1.0;
     auto body = std::make_unique<btRigidBody>(info);
     if (dynamic) {
-      body->setLinearVelocity(bt(start.v[i]));
-      if (i < start.w.size()) body->setAngularVelocity(bt(start.w[i]));
+      body->setLinearVelocity(toBt(start.v[i]));
+      if (i < start.w.size()) body->setAngularVelocity(toBt(start.w[i]));
       body->setActivationState(DISABLE_DEACTIVATION);
     }
     I.world.addRigidBody(body.get());
@@ -100,6 +96,7 @@ BulletDynamics::BulletDynamics(const Model& model, const State& start) : impl_(n
 BulletDynamics::~BulletDynamics() = default;
 
 void BulletDynamics::step(double dt) {
+  const NewcomerTuning tuning;
   impl_->world.stepSimulation(dt, 0);  // one fixed step of dt, no substepping
   time_ += dt;
 }
@@ -119,10 +116,11 @@ void BulletDynamics::read(State& out) const {
     if (!b || m.bodies[i].kind != BodyKind::Dynamic) continue;
     const btTransform& t = b->getCenterOfMassTransform();
     out.x[i] = fromBt(t.getOrigin());
-    const btQuaternion r = t.getRotation();
-    out.q[i] = Quat(r.w(), r.x(), r.y(), r.z());
+    out.q[i] = fromBt(t.getRotation());
     out.v[i] = fromBt(b->getLinearVelocity());
     out.w[i] = fromBt(b->getAngularVelocity());
+    const Mat3 R = out.q[i].toRotationMatrix();
+    out.L[i] = R * m.bodies[i].inertia.asDiagonal() * R.transpose() * out.w[i];
   }
 }
 

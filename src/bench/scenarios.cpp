@@ -1,9 +1,9 @@
-#include "core/scenarios.h"
+#include "bench/scenarios.h"
 
 #include <cmath>
 #include <random>
 
-#include "core/world.h"
+#include "core/simulator.h"
 
 namespace facet {
 

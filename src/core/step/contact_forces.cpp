@@ -1,0 +1,191 @@
+// Stage: contact forces. For each contact pair, in the documented order of contact/laws.h:
+// the normal law at each point (or the patch law on a face-face patch, blended by the
+// face tilt), then one tangential spring per pair at the centre of the normal forces (or
+// per point), then rolling resistance for spheres. Springs live in state.history and are
+// dropped when their pair separates. The laws see velocities at t + dt, predicted from the
+// forces at t.
+#include <algorithm>
+
+#include "collision/patch.h"
+#include "contact/laws.h"
+#include "core/bodies.h"
+#include "core/step/stages.h"
+#include "core/workspace.h"
+
+namespace facet {
+namespace {
+
+// The kick-drift-kick state holds v(t + dt/2). Predict v(t + dt) = v(t + dt/2) + dt/2 a(t)
+// with the forces at t (state.f): second-order accurate damping (using v(t + dt/2) alone
+// makes the restitution error first order).
+void predictVelocities(const Model& model, const State& state, Workspace& ws) {
+  const Options& opt = model.options;
+  const double dt = opt.dt;
+  for (size_t i = 0; i < model.bodies.size(); ++i) {
+    const Body& bd = model.bodies[i];
+    if (bd.kind != BodyKind::Dynamic) {
+      ws.v_pred[i] = state.v[i];
+      ws.w_pred[i] = state.w[i];
+      continue;
+    }
+    Vec3 f = state.f[i], t = state.tau[i];
+    if (opt.two_d) f.y() = 0, t.x() = 0, t.z() = 0;
+    ws.v_pred[i] = state.v[i] + f * (0.5 * dt / bd.mass);
+    ws.w_pred[i] = angularVelocity(model, state, i, state.L[i] + t * (0.5 * dt));
+  }
+}
+
+void pairForces(const Model& model, State& state, Workspace& ws, const ContactPair& cp) {
+  const Options& opt = model.options;
+  const double dt = opt.dt;
+  const int a = cp.a, b = cp.b;
+  const Body& ba = model.bodies[a];
+  const Body& bb = model.bodies[b];
+  const Shape& sa = model.shapes[ba.shape];
+  const Shape& sb = model.shapes[bb.shape];
+  const PairParams& p = model.pairs().get(ba.material, bb.material);
+  auto apply = [&](int i, const Vec3& F, const Vec3& at) {
+    ws.contact_force[i] += F;
+    ws.contact_torque[i] += (at - state.x[i]).cross(F);
+  };
+  auto pointVelocity = [&](int i, const Vec3& at) {
+    return Vec3(ws.v_pred[i] + ws.w_pred[i].cross(at - state.x[i]));
+  };
+  const double inv = (ba.kind == BodyKind::Dynamic ? 1.0 / ba.mass : 0.0) +
+                     (bb.kind == BodyKind::Dynamic ? 1.0 / bb.mass : 0.0);
+  const double m_eff = 1.0 / inv;
+  const double ra = sa.type == ShapeType::Plane ? 0.0 : sa.radius;
+  const double rb = sb.type == ShapeType::Plane ? 0.0 : sb.radius;
+  const double r_eff = (ra > 0 && rb > 0) ? ra * rb / (ra + rb) : std::max(ra, rb);
+  const ContactPoint* pts = &ws.points[cp.first];
+  const int n = cp.count;
+  // Deepest point: where the per-pair friction of the seed model acts.
+  int deep = 0;
+  for (int k = 1; k < n; ++k)
+    if (pts[k].depth > pts[deep].depth) deep = k;
+
+  // Patch law for polyhedral face-face contacts.
+  Patch patch;
+  double lam = 0;
+  if (opt.patch_law == PatchLaw::Area && sa.type == ShapeType::Polyhedron && n >= 3) {
+    const bool plane = sb.type == ShapeType::Plane;
+    if (plane || sb.type == ShapeType::Polyhedron) {
+      Vec3 m = Vec3::Zero();
+      double off = 0;
+      if (plane) {
+        m = state.q[b] * Vec3::UnitZ();
+        off = m.dot(state.x[b]);
+      }
+      if (facePatch(ws.posed(model, state, a), plane ? nullptr : &ws.posed(model, state, b), m, off,
+                    pts[deep].normal, opt.patch_tilt_full, opt.patch_tilt_off, patch))
+        lam = patch.weight;
+    }
+  }
+  double f_rep_points = 0, f_rep_total = 0;
+  std::vector<double>& rep = ws.point_repulsion;
+  rep.assign(n, 0.0);
+  // The pair's spring history; a new entry marks the first step of the contact.
+  auto [hist_it, onset] = state.history.try_emplace(historyKey(a, b, 0));
+  SpringHistory& pair_hist = hist_it->second;  // references survive rehashing, iterators do not
+  pair_hist.last_step = state.step;
+  if (lam < 1) {
+    for (int k = 0; k < n; ++k) {
+      const ContactPoint& c = pts[k];
+      const Vec3 vrel = pointVelocity(b, c.point) - pointVelocity(a, c.point);
+      const double rate = -vrel.dot(c.normal);
+      const NormalForce nf = normalForce(p, c.depth, rate, m_eff, r_eff, 1.0,
+                                         onset ? onsetDampingScale(c.depth, rate, dt) : 1.0);
+      rep[k] = nf.repulsive;
+      f_rep_points += nf.repulsive;
+      const Vec3 F = c.normal * ((1 - lam) * nf.net());
+      apply(b, F, c.point);
+      apply(a, -F, c.point);
+    }
+  }
+  f_rep_total = (1 - lam) * f_rep_points;
+  if (lam > 0) {
+    const Vec3 vrel = pointVelocity(b, patch.center) - pointVelocity(a, patch.center);
+    const NormalForce nf =
+        normalForce(p, patch.mean_depth, -vrel.dot(patch.normal), m_eff, r_eff, patch.corners);
+    const Vec3 F = patch.normal * (lam * nf.net());
+    apply(b, F, patch.center);
+    apply(a, -F, patch.center);
+    f_rep_total += lam * nf.repulsive;
+  }
+  if (opt.friction_mode == FrictionMode::PerPoint && n > 1) {
+    // One spring per point, capped by that point's share of the normal force.
+    const double scale = f_rep_points > 0 ? f_rep_total / f_rep_points : 0.0;
+    for (int k = 0; k < n; ++k) {
+      const ContactPoint& c = pts[k];
+      const Vec3 vrel = pointVelocity(b, c.point) - pointVelocity(a, c.point);
+      const Vec3 vt = vrel - c.normal * c.normal.dot(vrel);
+      SpringHistory& h = state.history[historyKey(a, b, c.key)];
+      h.last_step = state.step;
+      const Vec3 Ft =
+          tangentialForce(p, rep[k] * scale, c.normal, vt, dt, m_eff, c.depth, r_eff, h.tangential);
+      apply(b, Ft, c.point);
+      apply(a, -Ft, c.point);
+    }
+    return;
+  }
+  // One spring per pair. The seed applies it at the deepest point; on a flat face the
+  // deepest corner changes from step to step as the body rocks, and the spring, fed by the
+  // velocity of a different corner each time, ratchets: a cube on a 10 degree incline
+  // (mu = 0.28) creeps at 0.08 m/s^2. PerPair uses the centre of the normal forces instead,
+  // which moves continuously.
+  Vec3 at = pts[deep].point;
+  Vec3 nn = pts[deep].normal;
+  if (opt.friction_mode == FrictionMode::PerPair && n > 1 && f_rep_points > 0) {
+    Vec3 c = Vec3::Zero(), nsum = Vec3::Zero();
+    for (int k = 0; k < n; ++k) c += rep[k] * pts[k].point, nsum += rep[k] * pts[k].normal;
+    at = c / f_rep_points;
+    nn = nsum.normalized();
+  }
+  if (lam > 0) {
+    at = lam * patch.center + (1 - lam) * at;
+    nn = (lam * patch.normal + (1 - lam) * nn).normalized();
+  }
+  const Vec3 vrel = pointVelocity(b, at) - pointVelocity(a, at);
+  const Vec3 vt = vrel - nn * nn.dot(vrel);
+  const Vec3 Ft = tangentialForce(p, f_rep_total, nn, vt, dt, m_eff, pts[deep].depth, r_eff,
+                                  pair_hist.tangential);
+  apply(b, Ft, at);
+  apply(a, -Ft, at);
+  // Rolling resistance, spheres only.
+  if (p.mu_roll > 0 && sa.type == ShapeType::Sphere) {
+    const Vec3 wrel = ws.w_pred[a] - ws.w_pred[b];
+    const Vec3 M = rollingTorque(p, f_rep_total, nn, wrel, dt, r_eff, pair_hist.rolling);
+    ws.contact_torque[a] += M;
+    ws.contact_torque[b] -= M;
+  }
+}
+
+}  // namespace
+
+void contactForces(const Model& model, State& state, Workspace& ws) {
+  const double dt = model.options.dt;
+  std::fill(ws.contact_force.begin(), ws.contact_force.end(), Vec3::Zero());
+  std::fill(ws.contact_torque.begin(), ws.contact_torque.end(), Vec3::Zero());
+  predictVelocities(model, state, ws);
+  for (const ContactPair& cp : ws.pairs) pairForces(model, state, ws, cp);
+  // Drop the springs of pairs that separated.
+  for (auto it = state.history.begin(); it != state.history.end();) {
+    if (it->second.last_step != state.step)
+      it = state.history.erase(it);
+    else
+      ++it;
+  }
+  for (size_t i = 0; i < model.bodies.size(); ++i) {
+    state.f[i].setZero();
+    state.tau[i].setZero();
+    state.f[i] += ws.contact_force[i];
+    state.tau[i] += ws.contact_torque[i];
+    if (model.bodies[i].kind == BodyKind::Kinematic) {
+      // Power the wall puts into the particles: -(force on wall).v_wall - (torque on wall).w_wall.
+      state.wall_work +=
+          -(ws.contact_force[i].dot(state.v[i]) + ws.contact_torque[i].dot(state.w[i])) * dt;
+    }
+  }
+}
+
+}  // namespace facet

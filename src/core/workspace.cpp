@@ -1,0 +1,51 @@
+#include "core/workspace.h"
+
+#include "collision/collision_world.h"
+#include "core/model.h"
+#include "core/state.h"
+
+namespace facet {
+namespace {
+
+constexpr int64_t kForever = INT64_MAX;
+
+std::vector<CollisionBody> collisionBodies(const Model& model) {
+  std::vector<CollisionBody> out;
+  for (const Body& b : model.bodies)
+    out.push_back({b.shape,
+                   b.kind == BodyKind::Dynamic  ? CollisionBody::Dynamic
+                   : b.kind == BodyKind::Static ? CollisionBody::Static
+                                                : CollisionBody::Kinematic,
+                   b.x0, b.q0});
+  return out;
+}
+
+}  // namespace
+
+Workspace::Workspace(const Model& model)
+    : collision(std::make_unique<CollisionWorld>(model.shapes, collisionBodies(model),
+                                                 model.cohesionReach(),
+                                                 model.options.broadphase_margin)) {
+  const size_t n = model.bodies.size();
+  posed_cache.resize(n);
+  posed_stamp.assign(n, -1);
+  contact_force.assign(n, Vec3::Zero());
+  contact_torque.assign(n, Vec3::Zero());
+  v_pred.assign(n, Vec3::Zero());
+  w_pred.assign(n, Vec3::Zero());
+}
+
+Workspace::~Workspace() = default;
+
+const PosedPolyhedron& Workspace::posed(const Model& model, const State& state, int i) {
+  if (posed_stamp[i] != collide_count && posed_stamp[i] != kForever) {
+    const Body& b = model.bodies[i];
+    const Shape& s = model.shapes[b.shape];
+    posePolyhedron(s.core, s.radius, state.q[i], state.x[i], posed_cache[i]);
+    posed_cache[i].thin = s.thin;
+    posed_stamp[i] = b.kind == BodyKind::Static ? kForever : collide_count;
+  }
+  return posed_cache[i];
+}
+
+}  // namespace facet

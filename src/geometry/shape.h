@@ -1,0 +1,44 @@
+// Particle and wall shapes in their body frame (centre of mass at the origin, principal
+// axes): spheres, discs (2D), convex polyhedra swept by a rounding radius, planes. Units: SI.
+#pragma once
+#include <string>
+
+#include "geometry/errors.h"
+#include "geometry/polyhedron.h"
+
+namespace facet {
+
+enum class ShapeType {
+  Sphere,      // radius = sphere radius; closed-form contacts
+  Polyhedron,  // core swept by a sphere of `radius` (0 = sharp)
+  Plane,       // half-space {x : n . x <= 0} in the body frame (n = +z); walls only
+};
+
+struct Shape {
+  std::string name;
+  ShapeType type = ShapeType::Sphere;
+  double radius = 0;           // sphere radius, or rounding radius of a polyhedron (m)
+  ConvexPolyhedron core;       // body frame: centre of mass at the origin, principal axes
+  double bounding_radius = 0;  // radius of the bounding sphere about the origin (m)
+  double volume = 0;           // (m^3)
+  Vec3 inertia_per_density = Vec3::Zero();  // principal moments / density (m^5)
+  bool thin = false;  // a flat polygon (triangle-mesh wall piece); both sides solid
+  bool disc = false;  // a Sphere-type disc (2D only): contacts of a circle, a cylinder's inertia
+};
+
+// Shapes in their body frame. Sphere and rounded/sharp polyhedra are centred on their
+// centre of mass with principal axes; polyhedra passed here are re-centred and rotated.
+Shape makeSphere(double radius, const std::string& name = "sphere");
+// A disc for 2D scenes: a cylinder of the given thickness with its axis along y (the 2D
+// mode's rotation axis); it touches others as the circle of `radius` in the x-z plane.
+Shape makeDisc(double radius, double thickness, const std::string& name = "disc");
+// `core` in any frame; the shape's body frame is its principal frame. `to_body` receives the
+// rotation R and offset c with x_body = R^T (x_input - c).
+Shape makePolyhedron(const ConvexPolyhedron& core, double rounding, const std::string& name,
+                     Mat3* to_body_R = nullptr, Vec3* to_body_c = nullptr);
+Shape makePlane(const std::string& name = "plane");
+Shape makeBox(const Vec3& half_extents, const std::string& name = "box");  // sharp box wall
+Shape makeTriangle(const Vec3& a, const Vec3& b, const Vec3& c,
+                   const std::string& name = "triangle");
+
+}  // namespace facet
