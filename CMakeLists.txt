@@ -64,9 +64,15 @@ add_library(facet_scene STATIC
   src/io/files.cpp
   src/io/snapshot.cpp
   src/io/vtk.cpp
+  src/io/summary.cpp
   src/scene/scene.cpp
-  src/scene/runner.cpp
-  src/scene/measure.cpp
+  src/run/result.cpp
+  src/run/measure.cpp
+  src/run/fill.cpp
+  src/run/settle.cpp
+  src/run/discharge_counter.cpp
+  src/run/describe.cpp
+  src/run/runner.cpp
 )
 target_link_libraries(facet_scene PUBLIC facet_core PRIVATE PkgConfig::ASSIMP PkgConfig::TOMLPP)
 target_compile_options(facet_scene PRIVATE ${FACET_WARNINGS})

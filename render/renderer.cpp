@@ -334,8 +334,8 @@ Image Renderer::draw(const SceneView& view, const State& state, const Camera& ca
     if (b.kind == BodyKind::Dynamic) {
       const int set = i < view.set_of.size() ? view.set_of[i] : -1;
       const Rgb c =
-          style.color == ColorBy::Speed ? ramp(state.v[i].norm() / style.speed_max)
-          : style.color == ColorBy::Spin
+          style.color == ColorMode::Speed ? ramp(state.v[i].norm() / style.speed_max)
+          : style.color == ColorMode::Spin
               ? ramp((i < state.w.size() ? state.w[i].norm() : 0.0) / style.speed_max)
               : kindColor(set >= 0 && set < int(view.set_names.size()) ? view.set_names[set] : "",
                           set);
@@ -349,7 +349,7 @@ Image Renderer::draw(const SceneView& view, const State& state, const Camera& ca
           I.draw(I.floor, vp, pose(ii), {205, 205, 210}, 1);
         }
       } else {
-        const bool gate = s.name == "gate";
+        const bool gate = static_cast<int>(i) == view.gate;
         I.draw(I.shapeMesh(m, b.shape), vp, pose(ii), gate ? Rgb{90, 90, 96} : Rgb{150, 150, 158},
                1);
       }
@@ -396,7 +396,7 @@ Image Renderer::draw(const SceneView& view, const State& state, const Camera& ca
                   len < 0.01 ? len * 1e3 : len * 1e2);
     img.text(12, height_ - 40, lab, ink, 2);
   }
-  if (style.color == ColorBy::Kind) {
+  if (style.color == ColorMode::Kind) {
     int y = 12;
     for (size_t k = 0; k < view.set_names.size(); ++k) {
       const int w = Image::textWidth(view.set_names[k]);
@@ -410,7 +410,7 @@ Image Renderer::draw(const SceneView& view, const State& state, const Camera& ca
     for (int y = 0; y < h; ++y)
       img.fillRect(x0, y0 + y, x0 + 16, y0 + y + 1, ramp(1 - double(y) / h));
     char top[32];
-    std::snprintf(top, sizeof top, style.color == ColorBy::Spin ? "%.2g rad/s" : "%.2g m/s",
+    std::snprintf(top, sizeof top, style.color == ColorMode::Spin ? "%.2g rad/s" : "%.2g m/s",
                   style.speed_max);
     img.text(x0 - Image::textWidth(top) + 16, y0 - 20, top, ink, 2);
     img.text(x0 - 16, y0 + h + 4, "0", ink, 2);
@@ -434,6 +434,7 @@ SceneView sceneView(const Scene& sc, const BuiltScene& b) {
   SceneView v;
   v.model = &b.model;
   v.set_of = b.set_of;
+  v.gate = b.gate;
   for (const ParticleSet& p : sc.particles) v.set_names.push_back(p.name);
   if (sc.hopper.enabled && !sc.two_d) {
     v.plates = true;
@@ -459,9 +460,7 @@ Camera sceneCamera(const Scene& sc, const BuiltScene& b) {
 
 FrameStyle sceneStyle(const Scene& sc) {
   FrameStyle s;
-  s.color = sc.render.color == "speed"  ? ColorBy::Speed
-            : sc.render.color == "spin" ? ColorBy::Spin
-                                        : ColorBy::Kind;
+  s.color = sc.render.color;
   s.speed_max = sc.render.speed_max;
   return s;
 }

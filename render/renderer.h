@@ -10,6 +10,7 @@
 #include "core/model.h"
 #include "core/state.h"
 #include "image.h"
+#include "scene/scene.h"
 
 namespace facet {
 struct Scene;
@@ -34,10 +35,8 @@ Camera cameraPreset(const std::string& name, const Scene& scene, const BuiltScen
 // The scene's [render] camera: the preset, with the scene's eye, target and half height.
 Camera sceneCamera(const Scene& scene, const BuiltScene& built);
 
-enum class ColorBy { Kind, Speed, Spin };
-
 struct FrameStyle {
-  ColorBy color = ColorBy::Kind;
+  ColorMode color = ColorMode::Kind;
   double speed_max = 1.0;  // top of the colour bar (m/s for speed, rad/s for spin)
   bool overlay = true;     // time stamp, scale bar, legend
   bool walls = true;
@@ -50,6 +49,7 @@ struct SceneView {
   const Model* model = nullptr;
   std::vector<int> set_of;             // per body: particle set, -1 for walls
   std::vector<std::string> set_names;  // per set
+  int gate = -1;                       // body index of the orifice gate, -1 if none
   bool plates = false;                 // the planes normal to y are the hopper's plates
   double plate_width = 0, plate_bottom = 0, plate_top = 0;  // their drawn extent (m)
 };

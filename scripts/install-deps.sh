@@ -9,7 +9,7 @@ PACKAGES=(
   libassimp-dev
   libosmesa6-dev libpng-dev ffmpeg
   catch2
-  libtomlplusplus-dev
+  libtomlplusplus-dev nlohmann-json3-dev
   python3 python3-matplotlib
 )
 if [ "$(id -u)" -ne 0 ]; then

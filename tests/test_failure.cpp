@@ -9,7 +9,7 @@
 
 #include "core/simulator.h"
 #include "geometry/dice.h"
-#include "scene/runner.h"
+#include "run/runner.h"
 
 using namespace facet;
 using Catch::Matchers::Contains;
@@ -76,12 +76,12 @@ TEST_CASE("time steps past the limit: safe up to the predicted limit, stopped wh
   for (double k : {0.5, 1.0}) {
     INFO("dt = " << k << " x the limit");
     const RunResult r = at(k);
-    CHECK(r.status == "complete");
+    CHECK(r.outcome == Outcome::Complete);
     CHECK(r.measured.done);
   }
   // Well past it the guard stops the run with the reason.
   const RunResult r = at(5.0);
-  CHECK(r.status == "blow-up");
+  CHECK(r.outcome == Outcome::BlowUp);
   CHECK_THAT(r.message, Contains("blow-up at t ="));
   // Without allow_unstable such a step is refused before the run.
   CHECK_THROWS_WITH(
@@ -119,8 +119,8 @@ TEST_CASE("tunnelling through a thin wall: the closed-form speed, and the guards
     BuiltScene& b = l->built;
     RunOptions o;
     double x = 0;
-    o.frame_interval = 0.0199;
-    o.on_frame = [&](const Simulator& sim) { x = sim.state().x[b.particles[0]].x(); };
+    Probe probe(0.0199, [&](const Model&, const State& st) { x = st.x[b.particles[0]].x(); });
+    o.observers.push_back(&probe);
     *out = runScene(sc, b, o);
     return x;
   };
@@ -128,18 +128,18 @@ TEST_CASE("tunnelling through a thin wall: the closed-form speed, and the guards
   // Overlap guard off (overlaps up to 20 times the wall's size allowed): below v_pass it
   // bounces back, above it comes out on the far side.
   CHECK(finalX("slow", 0.9 * vpass, 20, &res) < -0.005);
-  CHECK(res.status == "complete");
+  CHECK(res.outcome == Outcome::Complete);
   CHECK(finalX("fast", 1.1 * vpass, 20, &res) > 0.005);
-  CHECK(res.status == "complete");  // the failure: nothing said
+  CHECK(res.outcome == Outcome::Complete);  // the failure: nothing said
   // With the default overlap guard (20 % of the smaller size, here the 2 mm wall's half
   // thickness) the same throw is stopped.
   finalX("guarded", 1.1 * vpass, 0.2, &res);
-  CHECK(res.status == "blow-up");
+  CHECK(res.outcome == Outcome::BlowUp);
   CHECK_THAT(res.message, Contains("overlap"));
   // Faster than (2 r + t) / dt it would jump the wall between two steps with no contact at
   // all; the step guard stops it first.
   finalX("jump", 1.2 * (2 * r + t) / 2e-5, 20, &res, -0.007);
-  CHECK(res.status == "blow-up");
+  CHECK(res.outcome == Outcome::BlowUp);
   CHECK_THAT(res.message, Contains("pass through a wall unseen"));
 }
 
@@ -155,11 +155,11 @@ TEST_CASE("a rounded die thrown at a wall: the rebound is right or the run stops
                  "positions = [[0, 0, 0.0085]]\nvelocity = [0, 0, -" + std::to_string(v) + "]\n",
                  std::string(kFloor) + "[run]\nduration = 0.01\n");
     const RunResult r = runText("throw", text);
-    if (r.status == "complete") {
+    if (r.outcome == Outcome::Complete) {
       ++rebounds;
     } else {
       ++stops;
-      CHECK(r.status == "blow-up");
+      CHECK(r.outcome == Outcome::BlowUp);
       CHECK_THAT(r.message, Contains("overlap") || Contains("energy") || Contains("cores"));
     }
   }
@@ -181,12 +181,12 @@ TEST_CASE("a die at rest held by one contact point rocks; with its patch it stay
     BuiltScene& b = l->built;
     RunOptions o;
     double worst = 0;  // largest angular speed over the last half second (rad/s)
-    o.frame_interval = 0.01;
-    o.on_frame = [&](const Simulator& sim) {
-      if (sim.state().time > 0.5) worst = std::max(worst, sim.state().w[b.particles[0]].norm());
-    };
+    Probe probe(0.01, [&](const Model&, const State& st) {
+      if (st.time > 0.5) worst = std::max(worst, st.w[b.particles[0]].norm());
+    });
+    o.observers.push_back(&probe);
     const RunResult r = runScene(sc, b, o);
-    REQUIRE(r.status == "complete");
+    REQUIRE(r.outcome == Outcome::Complete);
     return worst;
   };
   const double patch = spin("patch"), single = spin("deepest");
@@ -212,15 +212,15 @@ TEST_CASE("a stack at rest: no creep and no energy drift over a long settle", "[
   RunOptions o;
   Vec3 at02 = Vec3::Zero(), last = Vec3::Zero();
   double keMax = 0;
-  o.frame_interval = 0.01;
-  o.on_frame = [&](const Simulator& sim) {
-    const Vec3 x = sim.state().x[b.particles[2]];
-    if (std::abs(sim.state().time - 0.2) < 0.005) at02 = x;
-    if (sim.state().time > 0.2) keMax = std::max(keMax, sim.kineticEnergy());
+  Probe probe(0.01, [&](const Model& model, const State& st) {
+    const Vec3 x = st.x[b.particles[2]];
+    if (std::abs(st.time - 0.2) < 0.005) at02 = x;
+    if (st.time > 0.2) keMax = std::max(keMax, kineticEnergy(model, st));
     last = x;
-  };
+  });
+  o.observers.push_back(&probe);
   const RunResult r = runScene(sc, b, o);
-  REQUIRE(r.status == "complete");
+  REQUIRE(r.outcome == Outcome::Complete);
   INFO("top die moved " << (last - at02).norm() << " m after 0.2 s; largest kinetic energy "
                         << keMax << " J");
   CHECK((last - at02).norm() < 1e-6);
@@ -249,25 +249,25 @@ TEST_CASE("a tetrahedron landing on a vertex: no energy from the point contact",
     RunOptions o;
     bool bounced = false;
     *apex = -1;
-    o.frame_interval = 1e-4;
-    o.on_frame = [&](const Simulator& sim) {
-      const double vz = sim.state().v[b.particles[0]].z(), z = sim.state().x[b.particles[0]].z();
+    Probe probe(1e-4, [&](const Model&, const State& st) {
+      const double vz = st.v[b.particles[0]].z(), z = st.x[b.particles[0]].z();
       if (vz > 0) bounced = true;
       if (bounced) *apex = std::max(*apex, z);
-    };
+    });
+    o.observers.push_back(&probe);
     return runScene(sc, b, o);
   };
   double apex = 0;
   const RunResult rounded = drop("d4_rounded.obj", &apex);
-  REQUIRE(rounded.status == "complete");
+  REQUIRE(rounded.outcome == Outcome::Complete);
   CHECK(apex < 0.1);  // rebounds lower than it started
   CHECK(apex > 0.0);
   const RunResult sharp = drop("d4.obj", &apex);
   INFO(sharp.message);
-  if (sharp.status == "complete") {
+  if (sharp.outcome == Outcome::Complete) {
     CHECK(apex < 0.1);
   } else {
-    CHECK(sharp.status == "blow-up");
+    CHECK(sharp.outcome == Outcome::BlowUp);
     CHECK_THAT(sharp.message, Contains("blow-up at t ="));
   }
 }
@@ -287,13 +287,13 @@ TEST_CASE("a die thrown at a thin wall never passes through unseen", "[failure]"
     BuiltScene& b = l->built;
     RunOptions o;
     double x = 0;
-    o.frame_interval = 1e-4;
-    o.on_frame = [&](const Simulator& sim) { x = sim.state().x[b.particles[0]].x(); };
+    Probe probe(1e-4, [&](const Model&, const State& st) { x = st.x[b.particles[0]].x(); });
+    o.observers.push_back(&probe);
     const RunResult r = runScene(sc, b, o);
-    if (r.status == "complete") {
+    if (r.outcome == Outcome::Complete) {
       CHECK(x < 0);  // bounced back
     } else {
-      CHECK(r.status == "blow-up");
+      CHECK(r.outcome == Outcome::BlowUp);
       CHECK_THAT(r.message, Contains("overlap") || Contains("unseen") || Contains("cores"));
     }
   }

@@ -11,7 +11,7 @@
 #include "bench/bullet_dynamics.h"
 #include "core/simulator.h"
 #include "io/snapshot.h"
-#include "scene/runner.h"
+#include "run/runner.h"
 
 using namespace facet;
 using Catch::Matchers::Contains;
@@ -211,7 +211,7 @@ TEST_CASE("fill pours every particle without overlap; a wide orifice empties the
   std::filesystem::remove_all(o.out_dir);
   const RunResult r = runScene(sc, b, o);
   INFO(r.message);
-  CHECK(r.status == "complete");
+  CHECK(r.outcome == Outcome::Complete);
   CHECK(r.discharged == 20);
   CHECK_THAT(r.fraction, WithinRel(1.0, 1e-12));
   CHECK_THAT(r.discharged_mass, WithinRel(20 * 1000 * kPi / 6 * 1e-6, 1e-12));
@@ -240,7 +240,7 @@ TEST_CASE("fill: particles enter without initial overlap", "[scene]") {
   o.out_dir = scratchDir() + "/fill_out";
   const RunResult r = runScene(sc, b, o);
   INFO(r.message);
-  REQUIRE(r.status == "complete");
+  REQUIRE(r.outcome == Outcome::Complete);
   SnapshotInfo info;
   const State s = readSnapshot(o.out_dir + "/final.facet", b.model, info);
   int active = 0;
@@ -259,7 +259,7 @@ TEST_CASE("fill: particles enter without initial overlap", "[scene]") {
   BuiltScene b2;
   buildScene(full, b2);
   const RunResult r2 = runScene(full, b2, RunOptions{});
-  CHECK(r2.status == "error");
+  CHECK(r2.outcome == Outcome::Error);
   CHECK_THAT(r2.message, Contains("particles cannot fit in the fill region"));
 }
 
@@ -268,7 +268,7 @@ TEST_CASE("an orifice narrower than a particle blocks, and the run says so", "[s
   BuiltScene b;
   buildScene(sc, b);
   const RunResult r = runScene(sc, b, RunOptions{});
-  CHECK(r.status == "blocked");
+  CHECK(r.outcome == Outcome::Blocked);
   CHECK(r.blocked);
   CHECK(r.discharged == 0);
   CHECK_THAT(r.blocked_at, WithinAbs(0, 1e-12));  // nothing ever left
@@ -283,13 +283,13 @@ TEST_CASE("a snapshot reloads: the discharge from it matches the uninterrupted r
   RunOptions o1;
   o1.out_dir = scratchDir() + "/snap_full";
   const RunResult full = runScene(sc, b1, o1);
-  REQUIRE(full.status == "complete");
+  REQUIRE(full.outcome == Outcome::Complete);
   BuiltScene b2;
   buildScene(sc, b2);
   RunOptions o2;
   o2.from = o1.out_dir + "/settled.facet";
   const RunResult again = runScene(sc, b2, o2);
-  REQUIRE(again.status == "complete");
+  REQUIRE(again.outcome == Outcome::Complete);
   CHECK(again.discharged == full.discharged);
   CHECK_THAT(again.open_time, WithinAbs(full.open_time, 1e-12));
   REQUIRE(again.curve.size() == full.curve.size());
@@ -317,7 +317,7 @@ TEST_CASE("Ctrl-C stops the run cleanly: complete files that say where it stoppe
   std::filesystem::remove_all(o.out_dir);
   o.stop = &stop;
   const RunResult r = runScene(sc, b, o);
-  CHECK(r.status == "interrupted");
+  CHECK(r.outcome == Outcome::Interrupted);
   CHECK_THAT(r.message, Contains("stage fill"));
   std::ifstream in(o.out_dir + "/summary.json");
   std::stringstream js;
@@ -408,7 +408,7 @@ TEST_CASE("a wall from a mesh file: a sphere rests on its triangles at z = R - m
   RunOptions o;
   o.out_dir = scratchDir() + "/meshwall_out";
   const RunResult r = runScene(sc, b, o);
-  REQUIRE(r.status == "complete");
+  REQUIRE(r.outcome == Outcome::Complete);
   SnapshotInfo info;
   const State s = readSnapshot(o.out_dir + "/final.facet", b.model, info);
   const double m = 1000 * kPi / 6 * 1e-6, R = 0.005;
@@ -425,7 +425,7 @@ TEST_CASE("a 2D scene: discs pour and discharge in the x-z plane only", "[scene]
   buildScene(sc, b);
   const RunResult r = runScene(sc, b, RunOptions{});
   INFO(r.message);
-  CHECK(r.status == "complete");
+  CHECK(r.outcome == Outcome::Complete);
   CHECK(r.discharged == 20);
   // A disc's mass is that of a cylinder, pi r^2 t rho.
   CHECK_THAT(b.total_mass, WithinRel(20 * kPi * 0.005 * 0.005 * 0.005 * 1000, 1e-12));
@@ -437,7 +437,7 @@ TEST_CASE("a flat bottom keeps dead zones: the flow stops, which is not a blocka
   buildScene(sc, b);
   const RunResult r = runScene(sc, b, RunOptions{});
   INFO(r.message);
-  CHECK(r.status == "stopped");
+  CHECK(r.outcome == Outcome::Stopped);
   CHECK_FALSE(r.blocked);
   CHECK(r.discharged > 0);
   CHECK(r.discharged < 20);

@@ -13,7 +13,7 @@
 #include "bench/scenarios.h"
 #include "core/simulator.h"
 #include "core/state.h"
-#include "scene/runner.h"
+#include "run/runner.h"
 
 using namespace facet;
 
@@ -31,16 +31,16 @@ uint64_t sceneHash(const std::string& path, double duration, long* active = null
   long n = 0;
   RunOptions o;
   o.stop = &stop;
-  o.frame_interval = 1e-12;  // every step
-  o.on_frame = [&](const Simulator& sim) {
-    if (sim.state().step != steps) return;
-    h = stateHash(sim.state());
-    for (int i : b.particles) n += sim.state().active[i];
+  Probe probe(0, [&](const Model&, const State& st) {  // after every step
+    if (st.step != steps) return;
+    h = stateHash(st);
+    for (int i : b.particles) n += st.active[i];
     stop = true;
-  };
+  });
+  o.observers.push_back(&probe);
   const RunResult r = runScene(sc, b, o);
   INFO(r.message);
-  REQUIRE(r.status == "interrupted");
+  REQUIRE(r.outcome == Outcome::Interrupted);
   if (active) *active = n;
   return h;
 }

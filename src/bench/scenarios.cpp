@@ -125,20 +125,4 @@ void placeOnGrid(Simulator& sim, int first, double hx, double hy, double spacing
   }
 }
 
-double settle(Simulator& sim, double ke_per_particle, double t_max,
-              const std::function<void(double, double)>& progress) {
-  int n = 0;
-  for (const Body& b : sim.model().bodies) n += b.kind == BodyKind::Dynamic;
-  const double t0 = sim.state().time;
-  for (long k = 0;; ++k) {
-    sim.step();
-    if (k % 1000 == 999) {
-      const double ke = sim.kineticEnergy();
-      if (progress) progress(sim.state().time - t0, ke);
-      if (ke / n < ke_per_particle || sim.state().time - t0 > t_max) break;
-    }
-  }
-  return sim.state().time - t0;
-}
-
 }  // namespace facet

@@ -2,7 +2,6 @@
 // the seed study's dice and sphere materials and a box or slice to hold them.
 #pragma once
 #include <cstdint>
-#include <functional>
 
 #include "core/model.h"
 #include "geometry/dice.h"
@@ -32,10 +31,5 @@ int buildSphereSlice(Model& m, uint64_t seed);
 // Places the particles of buildDiceHeap / buildSphereSlice (grid + random orientation).
 void placeOnGrid(Simulator& sim, int first, double hx, double hy, double spacing, double z0,
                  uint64_t seed);
-
-// Steps until the kinetic energy per particle falls below `ke_per_particle` (J) or
-// `t_max` (s) passes; `progress` is called every 1000 steps. Returns the simulated time.
-double settle(Simulator& sim, double ke_per_particle, double t_max,
-              const std::function<void(double t, double ke)>& progress = {});
 
 }  // namespace facet

@@ -14,7 +14,9 @@
 #include "cli/commands.h"
 #include "core/simulator.h"
 #include "io/snapshot.h"
-#include "scene/runner.h"
+#include "run/discharge_counter.h"
+#include "run/runner.h"
+#include "run/settle.h"
 
 namespace facet::cli {
 namespace {
@@ -74,8 +76,9 @@ int benchHopper(int argc, char** argv) {
     o.log = nullptr;
     Figures f{runScene(sc, b, o), b.model.options.dt, b.model.stability().steps_per_contact,
               b.particles.size()};
-    if (f.r.status != "complete" && f.r.status != "blocked" && f.r.status != "stopped")
-      throw std::runtime_error(file + ": " + f.r.status + ": " + f.r.message);
+    if (f.r.outcome != Outcome::Complete && f.r.outcome != Outcome::Blocked &&
+        f.r.outcome != Outcome::Stopped)
+      throw std::runtime_error(file + ": " + outcomeName(f.r.outcome) + ": " + f.r.message);
     return f;
   };
   const Figures d = measure(dice, sets), s = measure(spheres, baseSets);
@@ -86,7 +89,7 @@ int benchHopper(int argc, char** argv) {
     long steps = 0;
     double wall = 0, sim = 0;
     for (const StageStat& st : f.r.stages) {
-      std::printf("  %-10s %9ld %10.4f %10.2f %12.0f\n", st.name.c_str(), st.steps, st.sim_time,
+      std::printf("  %-10s %9ld %10.4f %10.2f %12.0f\n", stageName(st.stage), st.steps, st.sim_time,
                   st.wall_time, st.steps > 0 ? st.steps / st.wall_time : 0.0);
       steps += st.steps, wall += st.wall_time, sim += st.sim_time;
     }
@@ -94,14 +97,14 @@ int benchHopper(int argc, char** argv) {
   };
   print("rounded dice (the study's mix)", d);
   print("spheres (the baseline)", s);
-  auto rate = [](const Figures& f, const char* stage) {
+  auto rate = [](const Figures& f, StageKind stage) {
     for (const StageStat& st : f.r.stages)
-      if (st.name == stage) return st.steps / st.wall_time;
+      if (st.stage == stage) return st.steps / st.wall_time;
     return 0.0;
   };
   std::printf("ratio of sphere to dice steps/s: whole run %.2f, discharge %.2f\n",
               (s.r.steps / s.r.wall_time) / (d.r.steps / d.r.wall_time),
-              rate(s, "discharge") / rate(d, "discharge"));
+              rate(s, StageKind::Discharge) / rate(d, StageKind::Discharge));
   return 0;
 }
 
@@ -137,7 +140,7 @@ int benchBaselineHopper(const std::string& path, const std::vector<std::string>&
                         const std::vector<double>& dts, double rest) {
   SnapshotInfo info;
   const State start = readSnapshot(from, b.model, info);
-  if (info.stage_done != "settle")
+  if (info.stage_done != stageName(StageKind::Settle))
     throw std::runtime_error(
         from + ": expected a snapshot taken after settling (its last stage is '" +
         (info.stage_done.empty() ? std::string("none") : info.stage_done) + "')");
@@ -213,58 +216,34 @@ int benchBaselineHopper(const std::string& path, const std::vector<std::string>&
     if (b.gate >= 0) bd.remove(b.gate);
     State st = start;
     std::vector<uint8_t> in(start.active);
-    std::vector<CurvePoint> curve;
-    CurvePoint c;
+    DischargeCounter count(sc, b, 0, 0);  // Bullet's clock starts at the opening
     long steps = 0;
-    double lastOut = 0, nextSample = 0;
     std::string outcome = "time limit";
     while (true) {
       bd.read(st);
-      bool transit = false;
-      int remaining = 0;
-      for (int i : b.particles) {
-        if (!in[i]) continue;
-        if (st.x[i].z() < b.exit_z) {
-          bd.remove(i);
-          in[i] = 0;
-          ++c.particles;
-          c.mass += b.model.bodies[i].mass;
-          lastOut = bd.time();
-          continue;
-        }
-        ++remaining;
-        if (st.x[i].z() < 0) transit = true;
-      }
-      if (transit) lastOut = bd.time();
-      if (bd.time() >= nextSample - 1e-12) {
-        c.t = bd.time();
-        c.fraction = c.mass / b.total_mass;
-        curve.push_back(c);
-        nextSample += sc.output.curve_interval;
-      }
-      if (remaining == 0) {
-        outcome = "empty";
-        break;
-      }
-      if (bd.time() - lastOut >= sc.discharge.blocked_after) {
-        outcome = "blocked";
-        break;
-      }
-      if (bd.time() >= sc.discharge.max_time) break;
+      const DischargeCounter::Verdict v = count.update(
+          bd.time(), st.x, [&](int i) { return in[i] != 0; },
+          [&](int i) {
+            bd.remove(i);
+            in[i] = 0;
+          });
+      if (v == DischargeCounter::Verdict::Empty) outcome = "empty";
+      if (v == DischargeCounter::Verdict::Blocked) outcome = "blocked";
+      if (v == DischargeCounter::Verdict::Stopped) outcome = "stopped";
+      if (v != DischargeCounter::Verdict::Flowing || bd.time() >= sc.discharge.max_time) break;
       bd.step(dt);
       ++steps;
     }
-    c.t = bd.time();
-    c.fraction = c.mass / b.total_mass;
-    curve.push_back(c);
-    flowRow("Bullet impulse solver", dt, steps, outcome, c.fraction, steadyFlow(curve).mass_rate,
-            since(t0));
+    count.sample(bd.time());
+    const double fraction = count.dischargedMass() / b.total_mass;
+    flowRow("Bullet impulse solver", dt, steps, outcome, fraction,
+            steadyFlow(count.curve()).mass_rate, since(t0));
   }
   {
     RunOptions o;
     o.from = from;
     const RunResult r = runScene(sc, b, o);
-    const std::string outcome = r.status == "complete" ? "empty" : r.status;
+    const std::string outcome = r.outcome == Outcome::Complete ? "empty" : outcomeName(r.outcome);
     flowRow("facet DEM", r.dt, r.steps, outcome, r.fraction, r.flow_rate_mass, r.wall_time);
   }
   return 0;
@@ -392,9 +371,17 @@ int bench(int argc, char** argv) {
   std::fflush(stdout);
   const auto t0 = std::chrono::steady_clock::now();
   sim.setProfiling(false);
-  const double ts = settle(sim, 1e-7, 1.5, [](double t, double ke) {
-    std::fprintf(stderr, "\r  t = %.3f s, kinetic energy %.3e J   ", t, ke);
+  std::vector<int> particles;
+  for (int i = first; i < static_cast<int>(model.bodies.size()); ++i) particles.push_back(i);
+  SettleCriteria c;
+  c.ke_per_particle = 1e-7;
+  c.max_time = 1.5;
+  settle(sim, particles, c, [&](double ke) {
+    if (sim.state().step % 1000 == 0)
+      std::fprintf(stderr, "\r  t = %.3f s, kinetic energy %.3e J per particle   ",
+                   sim.state().time, ke);
   });
+  const double ts = sim.state().time;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::fprintf(stderr, "\n");
   std::printf("settled for %.3f s of simulated time in %.1f s wall time\n", ts, wall);

@@ -12,10 +12,10 @@
 #include "cli/commands.h"
 #include "compare.h"
 #include "core/simulator.h"
+#include "io/snapshot.h"
 #include "movie.h"
 #include "renderer.h"
-#include "scene/runner.h"
-#include "io/snapshot.h"
+#include "run/runner.h"
 
 namespace facet::cli {
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "cli/commands.h"
-#include "scene/runner.h"
+#include "run/runner.h"
 
 #ifdef FACET_HAVE_RENDER
 #include "core/simulator.h"
@@ -88,11 +88,13 @@ int run(int argc, char** argv) {
 #ifdef FACET_HAVE_RENDER
   // [render] fps > 0: frames while it runs, into a movie (and PNG frames if asked).
   std::unique_ptr<render::FrameRecorder> rec;
+  std::unique_ptr<Probe> frames;
   if (sc.render.fps > 0) {
     std::filesystem::create_directories(o.out_dir);
     rec = std::make_unique<render::FrameRecorder>(sc, b, o.out_dir, o.log);
-    o.frame_interval = 1.0 / sc.render.fps;
-    o.on_frame = [&](const Simulator& sim) { rec->frame(sim.state()); };
+    frames = std::make_unique<Probe>(1.0 / sc.render.fps,
+                                     [&](const Model&, const State& st) { rec->frame(st); });
+    o.observers.push_back(frames.get());
   }
 #else
   if (sc.render.fps > 0)
@@ -110,8 +112,8 @@ int run(int argc, char** argv) {
              << std::endl;
   }
 #endif
-  if (r.status == "interrupted") return 130;
-  if (r.status == "blow-up" || r.status == "error") return 1;
+  if (r.outcome == Outcome::Interrupted) return 130;
+  if (r.outcome == Outcome::BlowUp || r.outcome == Outcome::Error) return 1;
   return 0;
 }
 

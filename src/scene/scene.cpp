@@ -285,6 +285,36 @@ std::string resolve(const std::string& dir, const std::string& file) {
 
 }  // namespace
 
+const char* stageName(StageKind s) {
+  switch (s) {
+    case StageKind::Fill:
+      return "fill";
+    case StageKind::Settle:
+      return "settle";
+    case StageKind::Open:
+      return "open";
+    case StageKind::Discharge:
+      return "discharge";
+    case StageKind::Run:
+      return "run";
+  }
+  return "?";
+}
+
+bool stageFromName(const std::string& name, StageKind& out) {
+  for (StageKind s :
+       {StageKind::Fill, StageKind::Settle, StageKind::Open, StageKind::Discharge, StageKind::Run})
+    if (name == stageName(s)) {
+      out = s;
+      return true;
+    }
+  return false;
+}
+
+bool Scene::runs(StageKind s) const {
+  return std::find(stages.begin(), stages.end(), s) != stages.end();
+}
+
 double HopperSpec::wedgeHeight() const {
   if (half_angle_deg >= 90) return 0;
   return 0.5 * (width - orifice) / std::tan(half_angle_deg * kPi / 180);
@@ -345,11 +375,11 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
         r.fail("stages", "expected a list such as [\"fill\", \"settle\", \"open\", \"discharge\"]");
       for (const toml::node& e : *a) {
         const auto s = e.value_exact<std::string>();
-        static const std::set<std::string> ok = {"fill", "settle", "open", "discharge", "run"};
-        if (!s || !ok.count(*s))
+        StageKind k;
+        if (!s || !stageFromName(*s, k))
           r.fail("stages",
                  "each stage must be one of \"fill\" \"settle\" \"open\" \"discharge\" \"run\"");
-        sc.stages.push_back(*s);
+        sc.stages.push_back(k);
       }
     }
     r.done();
@@ -640,7 +670,10 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
     v.fps = r.number("fps", 0, "frames per simulated second", Reader::NonNegative);
     v.movie_fps = r.number("movie_fps", 25, "frames/s", Reader::Positive);
     v.camera = r.text("camera", "front", {"front", "orifice", "perspective"});
-    v.color = r.text("color", "kind", {"kind", "speed", "spin"});
+    const std::string color = r.text("color", "kind", {"kind", "speed", "spin"});
+    v.color = color == "speed"  ? ColorMode::Speed
+              : color == "spin" ? ColorMode::Spin
+                                : ColorMode::Kind;
     v.speed_max = r.number("speed_max", 1, "m/s", Reader::Positive);
     v.width = static_cast<int>(r.integer("width", 1280, 16));
     v.height = static_cast<int>(r.integer("height", 720, 16));
@@ -678,19 +711,20 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
   // Stages: the default follows from what the scene has.
   if (sc.stages.empty()) {
     if (sc.hopper.enabled)
-      sc.stages = {"fill", "settle", "open", "discharge"};
+      sc.stages = {StageKind::Fill, StageKind::Settle, StageKind::Open, StageKind::Discharge};
     else
-      sc.stages = {"run"};
+      sc.stages = {StageKind::Run};
   }
-  const bool hasFill = std::count(sc.stages.begin(), sc.stages.end(), "fill") > 0;
+  const bool hasFill = sc.runs(StageKind::Fill);
   for (const ParticleSet& p : sc.particles)
     if (p.positions.empty() && !hasFill)
       throw SceneError(f + ": [[particles]] '" + p.name +
                        "' has no positions and the stages have no \"fill\": give positions = "
                        "[[x, y, z], ...] (m) or add \"fill\" to [scene] stages");
-  for (const std::string& s : sc.stages)
-    if ((s == "open" || s == "discharge") && !sc.hopper.enabled)
-      throw SceneError(f + ": stage \"" + s + "\" needs a [hopper] (its gate and orifice)");
+  for (StageKind s : sc.stages)
+    if ((s == StageKind::Open || s == StageKind::Discharge) && !sc.hopper.enabled)
+      throw SceneError(f + ": stage \"" + stageName(s) +
+                       "\" needs a [hopper] (its gate and orifice)");
   if (sc.particles.empty()) throw SceneError(f + ": the scene has no [[particles]]");
   return sc;
 }

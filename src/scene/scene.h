@@ -8,13 +8,31 @@
 #include <vector>
 
 #include "core/model.h"
-#include "scene/measure.h"
 #include "shapes/library.h"
 
 namespace facet {
 
 struct SceneError : std::runtime_error {
   using std::runtime_error::runtime_error;
+};
+
+// The stages a scene runs, in order (run/ holds what each does).
+enum class StageKind { Fill, Settle, Open, Discharge, Run };
+const char* stageName(StageKind s);  // "fill", "settle", "open", "discharge", "run"
+// The stage of that name; false if there is none.
+bool stageFromName(const std::string& name, StageKind& out);
+
+// How the renderer colours particles: by particle set, by speed (m/s), by spin (rad/s).
+enum class ColorMode { Kind, Speed, Spin };
+
+// A calibration measurement ([measure]; run/measure.h makes it), the tests the dice study
+// made to obtain its inputs: rebound, slide, rollout, repose.
+struct MeasureSpec {
+  std::string type;           // "" = none, else one of the above
+  double expected = -1;       // the input it should recover (same units as the measurement)
+  double ramp_foot_x = 0;     // rollout: x of the ramp's foot on the floor (m)
+  double ramp_angle_deg = 0;  // rollout: the ramp's slope, for the corrected estimate (deg)
+  double slide_onset = 1e-5;  // slide: displacement along the plane that marks slip (m)
 };
 
 struct ParticleSet {
@@ -72,7 +90,8 @@ struct Scene {
   std::vector<ParticleSet> particles;
   HopperSpec hopper;
   std::vector<WallSpec> walls;
-  std::vector<std::string> stages;  // in order: fill, settle, open, discharge, run
+  std::vector<StageKind> stages;  // in order
+  bool runs(StageKind s) const;   // whether `stages` holds s
   struct Fill {
     Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // region (m); default: the silo's top
     bool region_given = false;
@@ -104,8 +123,8 @@ struct Scene {
   struct Render {
     double fps = 0;         // frames per simulated second while running; 0 = no frames
     double movie_fps = 25;  // playback rate of the movie (frames/s): fps / movie_fps = slow-down
-    std::string camera = "front";    // front | orifice | perspective
-    std::string color = "kind";      // kind | speed (m/s) | spin (rad/s)
+    std::string camera = "front";  // front | orifice | perspective
+    ColorMode color = ColorMode::Kind;
     double speed_max = 1;            // top of the colour bar (m/s for speed, rad/s for spin)
     int width = 1280, height = 720;  // (px)
     bool frames = false;             // also keep each frame as PNG (always when ffmpeg is missing)

@@ -1,4 +1,4 @@
-#include "scene/measure.h"
+#include "run/measure.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,16 +7,11 @@
 
 #include "core/model.h"
 #include "core/state.h"
+#include "io/text.h"
 #include "scene/scene.h"
 
 namespace facet {
 namespace {
-
-std::string fmt(const char* f, double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, x);
-  return buf;
-}
 
 // Height of the centre above a surface it rests on, for the shape rotated by q (m).
 double restHeight(const Shape& s, const Quat& q) {

@@ -8,20 +8,12 @@
 #pragma once
 #include <string>
 
+#include "scene/scene.h"
+
 namespace facet {
 
 class Model;
 struct State;
-struct BuiltScene;
-struct Scene;
-
-struct MeasureSpec {
-  std::string type;           // "" = none, else one of the above
-  double expected = -1;       // the input it should recover (same units as the measurement)
-  double ramp_foot_x = 0;     // rollout: x of the ramp's foot on the floor (m)
-  double ramp_angle_deg = 0;  // rollout: the ramp's slope, for the corrected estimate (deg)
-  double slide_onset = 1e-5;  // slide: displacement along the plane that marks slip (m)
-};
 
 struct MeasureResult {
   bool done = false;

@@ -1,0 +1,65 @@
+#include "io/summary.h"
+
+#include <cmath>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace facet {
+
+std::string summaryJson(const Scene& sc, const RunResult& r) {
+  using nlohmann::ordered_json;
+  // Negative times and heights mean "did not happen": null.
+  auto num = [](double v) -> ordered_json {
+    if (std::isfinite(v) && v >= 0) return v;
+    return nullptr;
+  };
+  ordered_json j;
+  j["scene"] = sc.name;
+  j["file"] = sc.path;
+  j["status"] = outcomeName(r.outcome);
+  j["message"] = r.message;
+  j["stopped_in_stage"] = r.stage;
+  j["blocked"] = r.blocked;
+  j["settled"] = r.settled;
+  j["overrides"] = sc.overrides;
+  j["seed"] = sc.seed;
+  j["particles"] = r.particles;
+  j["particles_discharged"] = r.discharged;
+  j["mass_discharged_kg"] = num(r.discharged_mass);
+  j["fraction_discharged"] = num(r.fraction);
+  j["flow_rate_kg_per_s"] = num(r.flow_rate_mass);
+  j["flow_rate_particles_per_s"] = num(r.flow_rate_count);
+  j["last_out_after_opening_s"] = num(r.blocked_at);
+  j["packing_height_m"] = num(r.packing_height);
+  j["settle_kinetic_energy_per_particle_J"] = num(r.settle_ke);
+  j["fill_end_s"] = num(r.fill_end);
+  j["settle_end_s"] = num(r.settle_end);
+  j["open_time_s"] = num(r.open_time);
+  j["dt_s"] = num(r.dt);
+  j["steps"] = r.steps;
+  j["simulated_time_s"] = num(r.sim_time);
+  j["render_wall_time_s"] = num(r.render_wall);
+  j["wall_time_s"] = num(r.wall_time);
+  if (!r.measured.quantity.empty()) {
+    ordered_json m;
+    m["quantity"] = r.measured.quantity;
+    m["value"] = r.measured.done ? ordered_json(r.measured.value) : ordered_json(nullptr);
+    m["expected"] = num(r.measured.expected);
+    if (r.measured.corrected >= 0) m["corrected"] = r.measured.corrected;
+    m["how"] = r.measured.detail;
+    j["measured"] = m;
+  }
+  return j.dump(2) + "\n";
+}
+
+std::string dischargeCsv(const std::vector<CurvePoint>& curve) {
+  std::ostringstream c;
+  c << "time_since_open_s,particles_discharged,mass_discharged_kg,fraction_discharged\n";
+  c << std::setprecision(9);
+  for (const CurvePoint& p : curve)
+    c << p.t << "," << p.particles << "," << p.mass << "," << p.fraction << "\n";
+  return c.str();
+}
+
+}  // namespace facet

@@ -1,0 +1,51 @@
+#include "run/result.h"
+
+namespace facet {
+
+const char* outcomeName(Outcome o) {
+  switch (o) {
+    case Outcome::Complete:
+      return "complete";
+    case Outcome::Blocked:
+      return "blocked";
+    case Outcome::Stopped:
+      return "stopped";
+    case Outcome::TimeLimit:
+      return "time limit";
+    case Outcome::Interrupted:
+      return "interrupted";
+    case Outcome::BlowUp:
+      return "blow-up";
+    case Outcome::Error:
+      return "error";
+  }
+  return "?";
+}
+
+bool RunResult::ran() const {
+  return outcome == Outcome::Complete || outcome == Outcome::Blocked ||
+         outcome == Outcome::Stopped || outcome == Outcome::TimeLimit;
+}
+
+SteadyFlow steadyFlow(const std::vector<CurvePoint>& curve) {
+  SteadyFlow f;
+  if (curve.empty()) return f;
+  const double total = curve.back().mass;
+  double n = 0, st = 0, sm = 0, sc = 0, stt = 0, stm = 0, stc = 0;
+  for (const CurvePoint& p : curve) {
+    if (total <= 0 || p.mass < 0.2 * total || p.mass > 0.8 * total) continue;
+    n += 1, st += p.t, sm += p.mass, sc += p.particles, stt += p.t * p.t, stm += p.t * p.mass,
+        stc += p.t * p.particles;
+  }
+  const double den = n * stt - st * st;
+  if (n >= 3 && den > 0) {
+    f.mass_rate = (n * stm - st * sm) / den;
+    f.count_rate = (n * stc - st * sc) / den;
+  } else if (curve.back().t > 0) {
+    f.mass_rate = total / curve.back().t;
+    f.count_rate = curve.back().particles / curve.back().t;
+  }
+  return f;
+}
+
+}  // namespace facet

@@ -1,0 +1,69 @@
+// What a run reports: how it ended, what each stage cost, the discharge curve and the
+// numbers derived from it. Units: SI.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "run/measure.h"
+#include "scene/scene.h"
+
+namespace facet {
+
+// How a run ended. Complete, Blocked, Stopped and TimeLimit are runs that ran (exit 0).
+enum class Outcome {
+  Complete,     // every stage done (the silo emptied, or the run stage's time)
+  Blocked,      // no particle left for blocked_after with some resting over the orifice
+  Stopped,      // the flow ended with the rest in dead zones beside the orifice
+  TimeLimit,    // [discharge] max_time reached while flowing
+  Interrupted,  // Ctrl-C (or a probe's stop flag)
+  BlowUp,       // a guard stopped the run
+  Error,        // an invalid input found while running
+};
+const char* outcomeName(Outcome o);  // "complete", "blocked", "stopped", "time limit", ...
+
+struct CurvePoint {
+  double t = 0;         // time since the gate opened (s)
+  int particles = 0;    // discharged so far
+  double mass = 0;      // (kg)
+  double fraction = 0;  // of the particles' total mass
+};
+
+struct StageStat {
+  StageKind stage = StageKind::Run;
+  long steps = 0;
+  double sim_time = 0, wall_time = 0;  // (s)
+};
+
+struct RunResult {
+  Outcome outcome = Outcome::Complete;
+  std::string message;                 // why it stopped, where
+  std::string stage = "start";         // the stage it stopped in ("start": before the first)
+  double sim_time = 0, wall_time = 0;  // (s)
+  double render_wall = 0;              // of the wall time, spent in observers (rendering) (s)
+  long steps = 0;
+  double dt = 0;                                          // (s)
+  double fill_end = -1, settle_end = -1, open_time = -1;  // simulated times (s)
+  double settle_ke = -1;  // kinetic energy per particle at the end of settling (J)
+  bool settled = false;
+  double packing_height = -1;  // free-surface height above the orifice before opening (m)
+  int particles = 0, discharged = 0;
+  double discharged_mass = 0, fraction = 0;  // (kg), (-)
+  bool blocked = false;
+  double blocked_at = -1;      // time since opening of the last particle out (s)
+  double flow_rate_mass = 0;   // over the steady part (kg/s)
+  double flow_rate_count = 0;  // (particles/s)
+  std::vector<CurvePoint> curve;
+  std::vector<StageStat> stages;  // what each stage cost
+  MeasureResult measured;         // the calibration measurement, if the scene has one
+  bool ran() const;               // Complete, Blocked, Stopped or TimeLimit
+};
+
+// The steady flow rate: a least-squares line through the curve between 20 % and 80 % of what
+// left (kg/s and particles/s); what left over the whole time if fewer than 3 points lie there.
+struct SteadyFlow {
+  double mass_rate = 0;   // (kg/s)
+  double count_rate = 0;  // (particles/s)
+};
+SteadyFlow steadyFlow(const std::vector<CurvePoint>& curve);
+
+}  // namespace facet

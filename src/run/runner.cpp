@@ -1,0 +1,432 @@
+#include "run/runner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <sstream>
+
+#include "core/simulator.h"
+#include "io/files.h"
+#include "io/snapshot.h"
+#include "io/summary.h"
+#include "io/text.h"
+#include "io/vtk.h"
+#include "run/discharge_counter.h"
+#include "run/fill.h"
+#include "run/settle.h"
+
+namespace facet {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+struct Interrupted {};
+
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Snapshots (.facet, and .vtk when asked) every [output] snapshot_interval, numbered.
+class SnapshotWriter : public RunObserver {
+ public:
+  SnapshotWriter(const Scene& sc, const BuiltScene& b, const std::string& dir,
+                 const std::function<SnapshotInfo()>& info)
+      : sc_(sc), b_(b), dir_(dir), info_(info) {}
+  double interval() const override { return sc_.output.snapshot_interval; }
+  void observe(const Model& model, const State& state) override {
+    std::filesystem::create_directories(dir_ + "/snapshots");
+    char name[64];
+    std::snprintf(name, sizeof name, "/snapshots/state_%04d", count_++);
+    writeSnapshot(dir_ + name + ".facet", state, info_());
+    if (sc_.output.vtk) writeVtk(dir_ + name + ".vtk", model, state, b_.set_of);
+  }
+  int count() const { return count_; }
+
+ private:
+  const Scene& sc_;
+  const BuiltScene& b_;
+  std::string dir_;
+  std::function<SnapshotInfo()> info_;
+  int count_ = 0;
+};
+
+class Runner {
+ public:
+  Runner(const Scene& sc, BuiltScene& b, const RunOptions& o)
+      : sc_(sc),
+        b_(b),
+        opt_(o),
+        sim_(b.model),
+        rng_(sc.seed * 7919 + 17),
+        measure_(sc.measure, sc, b),
+        snapshots_(sc, b, o.out_dir, [this] { return snapshotInfo(); }) {
+    r_.dt = b.model.options.dt;
+    r_.particles = static_cast<int>(b.particles.size());
+    sim_.setProfiling(false);
+    for (RunObserver* obs : o.observers) observers_.push_back({obs, 0, true});
+    if (sc.output.snapshot_interval > 0 && !o.out_dir.empty())
+      observers_.push_back({&snapshots_, 0, false});
+  }
+
+  RunResult run() {
+    start_ = last_progress_ = Clock::now();
+    say(describeScene(sc_, b_));
+    size_t first = 0;
+    try {
+      first = opt_.from.empty() ? prepare() : resume();
+      for (size_t k = first; k < sc_.stages.size(); ++k) {
+        const StageKind stage = sc_.stages[k];
+        r_.stage = stageName(stage);
+        stage_t0_ = sim_.state().time;
+        const auto w0 = Clock::now();
+        const long s0 = r_.steps;
+        runStage(stage);
+        r_.stages.push_back({stage, r_.steps - s0, sim_.state().time - stage_t0_, since(w0)});
+        info_.stage_done = stageName(stage);
+        if (stage == StageKind::Settle && !opt_.out_dir.empty())
+          writeSnapshot(opt_.out_dir + "/settled.facet", sim_.state(), snapshotInfo());
+        if (r_.outcome != Outcome::Complete) break;  // blocked or out of time: it ends here
+      }
+      if (r_.outcome == Outcome::Complete && r_.message.empty()) r_.message = "all stages done";
+    } catch (const Interrupted&) {
+      r_.outcome = Outcome::Interrupted;
+      r_.message = "interrupted (Ctrl-C) at t = " + fmt("%.6g", sim_.state().time) +
+                   " s in stage " + r_.stage + ", step " + std::to_string(sim_.state().step);
+    } catch (const BlowUpError& e) {
+      r_.outcome = Outcome::BlowUp;
+      r_.message = std::string(e.what()) + " (stage " + r_.stage + ")";
+    } catch (const std::exception& e) {
+      r_.outcome = Outcome::Error;
+      r_.message = std::string(e.what()) + " (stage " + r_.stage +
+                   ", t = " + fmt("%.6g", sim_.state().time) + " s)";
+    }
+    r_.measured = measure_.finish(sim_.model(), sim_.state());
+    r_.sim_time = sim_.state().time;
+    r_.wall_time = since(start_);
+    r_.fraction = b_.total_mass > 0 ? r_.discharged_mass / b_.total_mass : 0;
+    const SteadyFlow f = steadyFlow(r_.curve);
+    r_.flow_rate_mass = f.mass_rate;
+    r_.flow_rate_count = f.count_rate;
+    report();
+    writeOutputs();
+    return r_;
+  }
+
+ private:
+  struct Scheduled {
+    RunObserver* observer;
+    double next;    // simulated time of its next call (s)
+    bool external;  // its wall time counts as rendering
+  };
+
+  void runStage(StageKind stage) {
+    switch (stage) {
+      case StageKind::Fill:
+        fill();
+        break;
+      case StageKind::Settle:
+        settleStage();
+        break;
+      case StageKind::Open:
+        open();
+        break;
+      case StageKind::Discharge:
+        discharge();
+        break;
+      case StageKind::Run:
+        plainRun();
+        break;
+    }
+  }
+
+  void say(const std::string& s) {
+    log_ += s + "\n";
+    if (opt_.log) *opt_.log << s << std::endl;
+  }
+
+  void report() {
+    say("result: " + std::string(outcomeName(r_.outcome)) + ": " + r_.message);
+    say("  " + std::to_string(r_.steps) + " steps, " + fmt("%.4g", r_.sim_time) +
+        " s simulated in " + fmt("%.1f", r_.wall_time) + " s wall" +
+        (r_.render_wall > 0 ? " (" + fmt("%.1f", r_.render_wall) + " s of it rendering)" : ""));
+    if (r_.open_time >= 0)
+      say("  discharged " + std::to_string(r_.discharged) + " of " + std::to_string(r_.particles) +
+          " particles (" + fmt("%.1f", 100 * r_.fraction) + " % of the mass)" +
+          (r_.blocked ? ", blocked " + fmt("%.3g", r_.blocked_at) + " s after opening" : "") +
+          (r_.outcome == Outcome::Stopped
+               ? ", flow ended " + fmt("%.3g", r_.blocked_at) + " s after opening"
+               : "") +
+          "; flow rate " + fmt("%.4g", r_.flow_rate_mass) + " kg/s, " +
+          fmt("%.4g", r_.flow_rate_count) + " particles/s");
+    if (!measure_.active()) return;
+    const MeasureResult& mr = r_.measured;
+    if (mr.done)
+      say("measured: " + mr.quantity + " = " + fmt("%.4g", mr.value) +
+          (mr.expected >= 0 ? " (the input it should recover: " + fmt("%.4g", mr.expected) + ", " +
+                                  fmt("%+.1f", 100 * (mr.value / mr.expected - 1)) + " %)"
+                            : "") +
+          "\n  " + mr.detail);
+    else
+      say("measured: nothing (" +
+          (mr.detail.empty() ? "the event did not happen in the run" : mr.detail) + ")");
+  }
+
+  SnapshotInfo snapshotInfo() const {
+    SnapshotInfo i = info_;
+    i.scene = sc_.name;
+    i.open_time = r_.open_time;
+    i.discharged = r_.discharged;
+    i.discharged_mass = r_.discharged_mass;
+    return i;
+  }
+
+  // Particles with positions start there; the rest wait for the fill stage.
+  size_t prepare() {
+    const Model& m = b_.model;
+    for (int i : b_.particles) {
+      const ParticleSet& p = sc_.particles[b_.set_of[i]];
+      if (p.positions.empty()) {
+        sim_.deactivate(i);
+        pending_.push_back(i);
+      } else {
+        sim_.activate(i, m.bodies[i].x0, m.bodies[i].q0, p.velocity, p.spin);
+      }
+    }
+    return 0;
+  }
+
+  size_t resume() {
+    SnapshotInfo in;
+    const State s = readSnapshot(opt_.from, b_.model, in);
+    if (in.scene != sc_.name)
+      say("note: the snapshot is of scene '" + in.scene + "', this is '" + sc_.name + "'");
+    sim_.restore(s);
+    info_ = in;
+    r_.open_time = in.open_time;
+    r_.discharged = in.discharged;
+    r_.discharged_mass = in.discharged_mass;
+    size_t first = 0;
+    if (in.stage_done.empty()) {
+      for (int i : b_.particles)
+        if (!sim_.active(i)) pending_.push_back(i);
+    } else {
+      StageKind done;
+      const auto it = stageFromName(in.stage_done, done)
+                          ? std::find(sc_.stages.begin(), sc_.stages.end(), done)
+                          : sc_.stages.end();
+      if (it == sc_.stages.end())
+        throw SceneError(opt_.from + ": its last stage '" + in.stage_done +
+                         "' is not among this scene's stages");
+      first = static_cast<size_t>(it - sc_.stages.begin()) + 1;
+    }
+    say("starting from " + opt_.from + " at t = " + fmt("%.6g", s.time) + " s, after stage '" +
+        (in.stage_done.empty() ? "(none)" : in.stage_done) + "'");
+    return first;
+  }
+
+  // After every step: the measurement, the observers that are due, Ctrl-C.
+  void afterStep() {
+    ++r_.steps;
+    const State& st = sim_.state();
+    measure_.observe(sim_.model(), st);
+    for (Scheduled& s : observers_) {
+      if (st.time < s.next - 0.5 * r_.dt) continue;
+      const auto w0 = Clock::now();
+      s.observer->observe(sim_.model(), st);
+      if (s.external) r_.render_wall += since(w0);
+      s.next = st.time + s.observer->interval();
+    }
+    if (opt_.stop && opt_.stop->load()) throw Interrupted{};
+  }
+
+  void step() {
+    sim_.step();
+    afterStep();
+  }
+
+  // A progress line every few wall seconds: simulated time, speed and time left.
+  void progress(const std::string& detail, double stage_limit) {
+    const auto now = Clock::now();
+    const double dwall = std::chrono::duration<double>(now - last_progress_).count();
+    if (dwall < opt_.progress_every) return;
+    const double dsim = sim_.state().time - progress_sim_;
+    last_progress_ = now;
+    progress_sim_ = sim_.state().time;
+    const double elapsed = sim_.state().time - stage_t0_;
+    const double rate = dsim / dwall;  // simulated s per wall s
+    std::ostringstream s;
+    s << "[" << r_.stage << "] t = " << fmt("%.4f", sim_.state().time) << " s, "
+      << fmt("%.0f", dsim / r_.dt / dwall) << " steps/s, " << detail << ", at most "
+      << fmt("%.0f", rate > 0 ? std::max(0.0, stage_limit - elapsed) / rate : 0)
+      << " s left in this stage (" << fmt("%.0f", since(start_)) << " s so far)";
+    say(s.str());
+  }
+
+  void fill() {
+    const Region reg = fillRegion(sc_, b_);
+    const size_t total = pending_.size();
+    size_t done = 0;
+    while (done < total) {
+      const double elapsed = sim_.state().time - stage_t0_;
+      const size_t due = std::min(total, static_cast<size_t>(sc_.fill.rate * elapsed) + 1);
+      while (done < due && tryInsert(sim_, sc_, b_, pending_[done], reg, rng_)) ++done;
+      if (elapsed > sc_.fill.max_time)
+        throw SceneError("particles cannot fit in the fill region: " + std::to_string(done) +
+                         " of " + std::to_string(total) + " poured in " +
+                         fmt("%.3g", sc_.fill.max_time) +
+                         " s ([fill] max_time); enlarge the region or lower the rate");
+      step();
+      progress(std::to_string(done) + " of " + std::to_string(total) + " particles in",
+               total / sc_.fill.rate);
+    }
+    pending_.clear();
+    r_.fill_end = sim_.state().time;
+    say("fill: " + std::to_string(total) + " particles poured by t = " + fmt("%.4g", r_.fill_end) +
+        " s");
+  }
+
+  void settleStage() {
+    SettleCriteria c;
+    c.ke_per_particle = sc_.settle.ke_per_particle;
+    c.min_time = sc_.settle.min_time;
+    c.max_time = sc_.settle.max_time;
+    const SettleResult s = settle(sim_, b_.particles, c, [&](double ke) {
+      afterStep();
+      progress("kinetic energy " + fmt("%.3g", ke) + " J per particle (target " +
+                   fmt("%.3g", c.ke_per_particle) + ")",
+               c.max_time);
+    });
+    r_.settled = s.at_rest;
+    r_.settle_end = sim_.state().time;
+    r_.settle_ke = s.ke_per_particle;
+    r_.packing_height = packingHeight();
+    say(std::string("settle: ") + (r_.settled ? "at rest" : "NOT at rest (time limit)") +
+        " at t = " + fmt("%.4g", r_.settle_end) + " s, kinetic energy " +
+        fmt("%.3g", r_.settle_ke) + " J per particle; packing height " +
+        fmt("%.4g", r_.packing_height) + " m");
+  }
+
+  // The free surface: the 95th percentile of the particles' tops (z + bounding radius) (m).
+  double packingHeight() const {
+    std::vector<double> tops;
+    const Model& m = b_.model;
+    for (int i : b_.particles)
+      if (sim_.active(i))
+        tops.push_back(sim_.state().x[i].z() + m.shapes[m.bodies[i].shape].bounding_radius);
+    if (tops.empty()) return 0;
+    std::sort(tops.begin(), tops.end());
+    return tops[static_cast<size_t>(0.95 * (tops.size() - 1))];
+  }
+
+  void open() {
+    while (sim_.state().time - stage_t0_ < sc_.open.delay - 0.5 * r_.dt) {
+      step();
+      progress("waiting to open", sc_.open.delay);
+    }
+    if (b_.gate >= 0) sim_.deactivate(b_.gate);
+    r_.open_time = sim_.state().time;
+    say("open: the gate is removed at t = " + fmt("%.6g", r_.open_time) + " s");
+  }
+
+  void discharge() {
+    if (r_.open_time < 0)
+      throw SceneError("stage \"discharge\" needs the gate opened first (\"open\")");
+    DischargeCounter count(sc_, b_, r_.open_time, sim_.state().time, r_.discharged,
+                           r_.discharged_mass);
+    const auto active = [&](int i) { return sim_.active(i); };
+    const auto remove = [&](int i) { sim_.deactivate(i); };
+    while (true) {
+      const DischargeCounter::Verdict v =
+          count.update(sim_.state().time, sim_.state().x, active, remove);
+      r_.discharged = count.discharged();
+      r_.discharged_mass = count.dischargedMass();
+      if (v == DischargeCounter::Verdict::Empty) {
+        r_.message = "the silo is empty";
+        break;
+      }
+      if (v != DischargeCounter::Verdict::Flowing) {
+        r_.blocked_at = count.lastOut() - r_.open_time;
+        if (v == DischargeCounter::Verdict::Blocked) {
+          r_.outcome = Outcome::Blocked;
+          r_.blocked = true;
+          r_.message = "blocked: no particle left for " + fmt("%.3g", sc_.discharge.blocked_after) +
+                       " s with " + std::to_string(count.overOrifice()) +
+                       " resting over the orifice; the last left " + fmt("%.4g", r_.blocked_at) +
+                       " s after opening";
+        } else {
+          r_.outcome = Outcome::Stopped;
+          r_.message = "the flow ended " + fmt("%.4g", r_.blocked_at) + " s after opening; " +
+                       std::to_string(count.remaining()) +
+                       " particles rest beside the orifice (dead zones), none over it";
+        }
+        break;
+      }
+      if (sim_.state().time - r_.open_time >= sc_.discharge.max_time) {
+        r_.outcome = Outcome::TimeLimit;
+        r_.message = "[discharge] max_time " + fmt("%.3g", sc_.discharge.max_time) + " s reached";
+        break;
+      }
+      step();
+      progress(std::to_string(r_.discharged) + " of " + std::to_string(r_.particles) + " out (" +
+                   fmt("%.1f", 100 * r_.discharged_mass / b_.total_mass) + " % of the mass)",
+               sc_.discharge.max_time);
+    }
+    count.sample(sim_.state().time);
+    r_.curve = count.curve();
+  }
+
+  // Runs for [run] duration, or until the scene's measurement has its answer.
+  void plainRun() {
+    while (sim_.state().time - stage_t0_ < sc_.run.duration - 0.5 * r_.dt) {
+      step();
+      if (measure_.active() && measure_.observe(sim_.model(), sim_.state())) break;
+      progress("running", sc_.run.duration);
+    }
+  }
+
+  void writeOutputs() {
+    if (opt_.out_dir.empty()) return;
+    const std::string& d = opt_.out_dir;
+    try {
+      if (!r_.curve.empty()) writeFileAtomic(d + "/discharge.csv", dischargeCsv(r_.curve));
+      writeSnapshot(d + "/final.facet", sim_.state(), snapshotInfo());
+      if (sc_.output.vtk) writeVtk(d + "/final.vtk", b_.model, sim_.state(), b_.set_of);
+      writeFileAtomic(d + "/summary.json", summaryJson(sc_, r_));
+      say("outputs in " + d + "/: summary.json, log.txt, final.facet" +
+          std::string(sc_.output.vtk ? ", final.vtk" : "") +
+          (r_.curve.empty() ? "" : ", discharge.csv") +
+          (r_.settle_end >= 0 ? ", settled.facet" : "") +
+          (snapshots_.count() ? ", snapshots/" : ""));
+      writeFileAtomic(d + "/log.txt", log_);
+    } catch (const std::exception& e) {
+      say(std::string("error writing the outputs: ") + e.what());
+    }
+  }
+
+  const Scene& sc_;
+  BuiltScene& b_;
+  const RunOptions& opt_;
+  Simulator sim_;
+  RunResult r_;
+  std::mt19937_64 rng_;
+  std::string log_;
+  Clock::time_point start_, last_progress_;
+  double progress_sim_ = 0, stage_t0_ = 0;
+  std::vector<int> pending_;
+  SnapshotInfo info_;
+  Measurement measure_;
+  SnapshotWriter snapshots_;
+  std::vector<Scheduled> observers_;
+};
+
+}  // namespace
+
+RunResult runScene(const Scene& scene, BuiltScene& built, const RunOptions& options) {
+  if (!options.out_dir.empty()) std::filesystem::create_directories(options.out_dir);
+  Runner runner(scene, built, options);
+  return runner.run();
+}
+
+}  // namespace facet
