@@ -154,9 +154,19 @@ TEST_CASE("a rounded die thrown at a wall: the rebound is right or the run stops
         dieScene("gravity = [0, 0, 0]\n",
                  "positions = [[0, 0, 0.0085]]\nvelocity = [0, 0, -" + std::to_string(v) + "]\n",
                  std::string(kFloor) + "[run]\nduration = 0.01\n");
-    const RunResult r = runText("throw", text);
+    const auto l = loadText("throw", text);
+    double vz = 0;  // the die's vertical speed at the end (m/s)
+    Probe probe(0, [&](const Model&, const State& st) { vz = st.v[l->built.particles[0]].z(); });
+    RunOptions o;
+    o.observers.push_back(&probe);
+    const RunResult r = runScene(l->scene, l->built, o);
     if (r.outcome == Outcome::Complete) {
       ++rebounds;
+      // Without gravity it leaves the floor upwards at no more than e = 0.54 of its speed
+      // (a face-on impact returns about that; an edge-first one less).
+      INFO("rebound " << vz << " m/s");
+      CHECK(vz > 0.2 * v);
+      CHECK(vz < 1.02 * 0.54 * v);
     } else {
       ++stops;
       CHECK(r.outcome == Outcome::BlowUp);
@@ -225,8 +235,16 @@ TEST_CASE("a stack at rest: no creep and no energy drift over a long settle", "[
                         << keMax << " J");
   CHECK((last - at02).norm() < 1e-6);
   CHECK(keMax < 1e-12);
-  // It rests at the height the springs give: three faces' weights on the lowest contact.
-  CHECK(std::abs(last.z() - 2.5 * h) < 1e-3);
+  // It rests at the height the springs give: 2.5 die heights less the compressions of three
+  // contacts under 1, 2 and 3 dice' weight, each about m g / kn ~ 1e-7 m: compressed, by
+  // well under 10 micrometres.
+  const Shape& die = b.model.shapes[b.model.bodies[b.particles[2]].shape];
+  double top = -1;
+  for (const Vec3& v : die.core.verts()) top = std::max(top, v.z());
+  const double height = 2 * (top + die.radius);  // across faces (m)
+  INFO("top die " << 2.5 * height - last.z() << " m below 2.5 die heights");
+  CHECK(last.z() < 2.5 * height);
+  CHECK(last.z() > 2.5 * height - 1e-5);
 }
 
 TEST_CASE("a tetrahedron landing on a vertex: no energy from the point contact", "[failure]") {
@@ -266,6 +284,7 @@ TEST_CASE("a tetrahedron landing on a vertex: no energy from the point contact",
   INFO(sharp.message);
   if (sharp.outcome == Outcome::Complete) {
     CHECK(apex < 0.1);
+    CHECK(apex > 0.0);  // it did bounce (the apex starts at -1)
   } else {
     CHECK(sharp.outcome == Outcome::BlowUp);
     CHECK_THAT(sharp.message, Contains("blow-up at t ="));

@@ -63,7 +63,7 @@ TEST_CASE("torque-free asymmetric top conserves L exactly and energy without dri
     const Mat3 R = sim.state().q[b.body].toRotationMatrix();
     const Vec3 Lw = R * b.model.bodies[b.body].inertia.asDiagonal() * R.transpose() * w;
     CHECK((Lw - L0).norm() / L0.norm() < 1e-10);
-    CHECK(maxErr < 2e-3);
+    CHECK(maxErr < 2e-6);  // 7.8e-7 measured at the largest dt
     // No drift: the second half of the run is no worse than the first (bounded oscillation).
     CHECK(errSecondHalf < 1.5 * errFirstHalf);
     if (prev_err > 0) CHECK(maxErr < 0.35 * prev_err);  // second order: halving dt cuts it by ~4

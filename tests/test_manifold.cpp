@@ -286,7 +286,7 @@ TEST_CASE("sharp polyhedra: separating axes and a consistent clipped patch", "[m
     const auto c = run(qa, qb, 2 * reach - delta);
     REQUIRE(c.size() == 1);
     CHECK(std::abs(c[0].depth - delta) < 1e-12);
-    CHECK(std::abs(std::abs(c[0].normal.z()) - 1) < 1e-12);
+    CHECK(std::abs(c[0].normal.z() - 1) < 1e-12);  // from a towards b (above it), not flipped
   }
   SECTION("a tilted face: depths fall linearly across the patch") {
     const double tilt = 0.002;
