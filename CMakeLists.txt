@@ -66,6 +66,7 @@ add_library(facet_scene STATIC
   src/io/vtk.cpp
   src/io/summary.cpp
   src/scene/scene.cpp
+  src/scene/build.cpp
   src/run/result.cpp
   src/run/measure.cpp
   src/run/fill.cpp

@@ -1,0 +1,169 @@
+// buildScene: a scene's model, with the slice hopper's walls and gate and the
+// bookkeeping the stages need (see scene.h).
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "scene/scene.h"
+#include "shapes/mesh_io.h"
+
+namespace facet {
+namespace {
+
+using Vec2 = Eigen::Vector2d;
+
+// A box wall whose inner face is the segment a -> b of the x-z plane, extended by ext_a and
+// ext_b past its ends (to close corners); the particles are on the side of `inward`;
+// `depth` is the half extent in y.
+void addSlab(Model& m, int material, const Vec2& a, const Vec2& b, const Vec2& inward,
+             double thickness, double depth, double ext_a, double ext_b, const std::string& name) {
+  const Vec2 u = (b - a).normalized();
+  const Vec2 a2 = a - ext_a * u, b2 = b + ext_b * u;
+  const Vec2 c = 0.5 * (a2 + b2) - 0.5 * thickness * inward.normalized();
+  const Vec3 half(0.5 * (b2 - a2).norm(), depth, 0.5 * thickness);
+  const int shape = m.addShape(makeBox(half, name));
+  // Box x along the segment, z across it: a rotation about y by minus the segment's angle.
+  const Quat q(Eigen::AngleAxisd(-std::atan2(u.y(), u.x()), Vec3::UnitY()));
+  m.addWall(shape, material, Vec3(c.x(), 0, c.y()), q);
+}
+
+}  // namespace
+
+void buildScene(const Scene& sc, BuiltScene& out) {
+  Model& m = out.model;
+  m = Model{};
+  m.options = sc.options;
+  for (const Material& mat : sc.materials) m.addMaterial(mat);
+  m.pair_overrides = sc.pairs;
+  std::mt19937_64 rng(sc.seed);
+
+  // Particles: one shape per set, bodies in a random pouring order.
+  std::vector<std::pair<int, int>> order;  // (set, shape)
+  double maxBound = 0;
+  for (size_t s = 0; s < sc.particles.size(); ++s) {
+    const ParticleSet& p = sc.particles[s];
+    Shape shape;
+    if (p.kind == ParticleSet::Sphere) {
+      shape = makeSphere(p.diameter / 2, p.name);
+    } else if (p.kind == ParticleSet::Disc) {
+      shape = makeDisc(p.diameter / 2, p.thickness, p.name);
+    } else {
+      LoadedParticle lp;
+      try {
+        lp = loadParticle(p.source);
+      } catch (const std::exception& e) {
+        throw SceneError(sc.path + ": [[particles]] '" + p.name + "': " + e.what());
+      }
+      for (const std::string& w : lp.warnings) out.notes.push_back(p.source.file + ": " + w);
+      shape = makePolyhedron(lp.form.core, lp.form.rounding, p.name);
+    }
+    maxBound = std::max(maxBound, shape.bounding_radius);
+    const int id = m.addShape(shape);
+    for (int k = 0; k < p.count; ++k) order.emplace_back(static_cast<int>(s), id);
+  }
+  std::vector<int> fixedFirst, poured;
+  for (size_t k = 0; k < order.size(); ++k)
+    (sc.particles[order[k].first].positions.empty() ? poured : fixedFirst)
+        .push_back(static_cast<int>(k));
+  if (sc.fill.random_order) std::shuffle(poured.begin(), poured.end(), rng);
+  std::vector<int> setCounter(sc.particles.size(), 0);
+  std::vector<std::pair<int, int>> sequence;
+  for (int k : fixedFirst) sequence.push_back(order[k]);
+  for (int k : poured) sequence.push_back(order[k]);
+  for (const auto& [s, shape] : sequence) {
+    const ParticleSet& p = sc.particles[s];
+    const int body = m.addParticle(shape, m.materialIndex(p.material));
+    out.particles.push_back(body);
+    if (!p.positions.empty()) {
+      m.bodies[body].x0 = p.positions[setCounter[s]];
+      m.bodies[body].q0 = p.rotation_deg != 0
+                              ? Quat(Eigen::AngleAxisd(p.rotation_deg * kPi / 180, p.rotation_axis))
+                              : Quat(Eigen::AngleAxisd(p.tilt_deg * kPi / 180, Vec3::UnitY()));
+    }
+    ++setCounter[s];
+    out.total_mass += m.bodies[body].mass;
+  }
+
+  // Walls.
+  if (sc.hopper.enabled) {
+    const HopperSpec& h = sc.hopper;
+    const int mat = m.materialIndex(h.material);
+    const double depth = sc.two_d ? 0.05 : 0.5 * h.gap + h.wall_thickness;
+    const double zw = h.wedgeHeight(), hw = 0.5 * h.width, ho = 0.5 * h.orifice;
+    const double t = h.wall_thickness;
+    // Side walls from the wedge top to the top; the wedge from the orifice to the sides,
+    // extended under the side walls but not into the orifice.
+    addSlab(m, mat, Vec2(hw, h.height), Vec2(hw, zw), Vec2(-1, 0), t, depth, 0, t, "side wall +x");
+    addSlab(m, mat, Vec2(-hw, zw), Vec2(-hw, h.height), Vec2(1, 0), t, depth, t, 0, "side wall -x");
+    const Vec2 inR = zw > 0 ? Vec2(-zw, hw - ho).normalized() : Vec2(0, 1);  // +x wedge wall
+    addSlab(m, mat, Vec2(hw, zw), Vec2(ho, 0), inR, t, depth, t, 0, "hopper wall +x");
+    addSlab(m, mat, Vec2(-ho, 0), Vec2(-hw, zw), Vec2(-inR.x(), inR.y()), t, depth, 0, t,
+            "hopper wall -x");
+    // The gate under the orifice, reaching under the wedge walls' ends.
+    out.gate = static_cast<int>(m.bodies.size());
+    addSlab(m, mat, Vec2(-ho - t, 0), Vec2(ho + t, 0), Vec2(0, 1), t, depth, 0, 0, "gate");
+    if (!sc.two_d) {
+      const int plane = m.addShape(makePlane("plate"));
+      // Plane body frame: surface z = 0 with normal +z pointing at the particles.
+      m.addWall(plane, mat, Vec3(0, 0.5 * h.gap, 0),
+                Quat::FromTwoVectors(Vec3::UnitZ(), -Vec3::UnitY()));
+      m.addWall(plane, mat, Vec3(0, -0.5 * h.gap, 0),
+                Quat::FromTwoVectors(Vec3::UnitZ(), Vec3::UnitY()));
+    }
+    out.exit_z = -sc.discharge.exit_depth - maxBound;
+  }
+  for (const WallSpec& w : sc.walls) {
+    const int mat = m.materialIndex(w.material);
+    const Quat q(Eigen::AngleAxisd(w.angle_deg * kPi / 180, w.axis));
+    const BodyKind kind = w.motion.type == Motion::None ? BodyKind::Static : BodyKind::Kinematic;
+    auto add = [&](int shape, const Vec3& x, const Quat& r) {
+      const int b = m.addWall(shape, mat, x, r, w.motion);
+      m.bodies[b].kind = kind;
+    };
+    if (w.type == WallSpec::Plane) {
+      add(m.addShape(makePlane(w.name)), w.point, Quat::FromTwoVectors(Vec3::UnitZ(), w.normal));
+    } else if (w.type == WallSpec::Box) {
+      add(m.addShape(makeBox(w.half_extents, w.name)), w.point, q);
+    } else {
+      TriangleMesh tm;
+      try {
+        tm = readTriangleMesh(w.file, w.unit_scale, nullptr, false);
+      } catch (const std::exception& e) {
+        throw SceneError(sc.path + ": [[wall]] '" + w.name + "': " + e.what());
+      }
+      // Each triangle is a thin wall piece (both sides solid): any wall shape, convex or not.
+      for (const auto& tri : tm.tris) {
+        const Vec3 a = tm.verts[tri[0]], b = tm.verts[tri[1]], c = tm.verts[tri[2]];
+        const Vec3 g = (a + b + c) / 3;
+        add(m.addShape(makeTriangle(a, b, c, w.name)), w.point + q * g, q);
+      }
+    }
+  }
+  out.set_of.assign(m.bodies.size(), -1);
+  for (size_t k = 0; k < out.particles.size(); ++k)
+    out.set_of[out.particles[k]] = sequence[k].first;
+
+  // The time step.
+  try {
+    if (sc.dt_auto) {
+      m.options.dt = 1e-12;
+      m.finalize();
+      const double dt = std::min(m.stability().contact_time / sc.steps_per_contact,
+                                 0.5 * m.stability().dt_critical);
+      // Two significant digits, rounded down: a readable step.
+      const double p = std::pow(10.0, std::floor(std::log10(dt)) - 1);
+      m.options.dt = std::floor(dt / p) * p;
+    } else {
+      m.options.dt = sc.dt;
+    }
+    m.finalize();
+  } catch (const ModelError& e) {
+    const std::string what = e.what();
+    if (!sc.dt_auto && what.find("time step") != std::string::npos)
+      throw SceneError(sc.dt_where + ": " + what);
+    throw SceneError(sc.path + ": " + what);
+  }
+}
+
+}  // namespace facet
