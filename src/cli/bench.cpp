@@ -375,6 +375,7 @@ int bench(int argc, char** argv) {
   for (int i = first; i < static_cast<int>(model.bodies.size()); ++i) particles.push_back(i);
   SettleCriteria c;
   c.ke_per_particle = 1e-7;
+  c.min_time = 0.05;  // (s) the grid starts at rest: let it fall first, as the stage does
   c.max_time = 1.5;
   settle(sim, particles, c, [&](double ke) {
     if (sim.state().step % 1000 == 0)
