@@ -33,11 +33,6 @@ std::unique_ptr<Loaded> loadText(const std::string& name, const std::string& tex
   return l;
 }
 
-RunResult runText(const std::string& name, const std::string& text) {
-  const auto l = loadText(name, text);
-  return runScene(l->scene, l->built, RunOptions{});
-}
-
 std::string dropScene() {
   return std::string(FACET_SOURCE_DIR) + "/scenes/calibration_drop_sphere.toml";
 }
@@ -235,16 +230,19 @@ TEST_CASE("a stack at rest: no creep and no energy drift over a long settle", "[
                         << keMax << " J");
   CHECK((last - at02).norm() < 1e-6);
   CHECK(keMax < 1e-12);
-  // It rests at the height the springs give: 2.5 die heights less the compressions of three
-  // contacts under 1, 2 and 3 dice' weight, each about m g / kn ~ 1e-7 m: compressed, by
-  // well under 10 micrometres.
-  const Shape& die = b.model.shapes[b.model.bodies[b.particles[2]].shape];
+  // It rests at the height the springs give: 2.5 die heights less the compressions of the
+  // three face patches under 3, 2 and 1 dice' weight. A square patch pushes with its 4
+  // corners' stiffness (patch.h), so together they compress by 6 m g / (4 kn), 1.3e-6 m.
+  const Body& body = b.model.bodies[b.particles[2]];
+  const Shape& die = b.model.shapes[body.shape];
   double top = -1;
   for (const Vec3& v : die.core.verts()) top = std::max(top, v.z());
-  const double height = 2 * (top + die.radius);  // across faces (m)
-  INFO("top die " << 2.5 * height - last.z() << " m below 2.5 die heights");
-  CHECK(last.z() < 2.5 * height);
-  CHECK(last.z() > 2.5 * height - 1e-5);
+  const double height = 2 * (top + die.radius);                            // across faces (m)
+  const double kn = b.model.pairs().get(body.material, body.material).kn;  // (N/m)
+  const double squeeze = 6 * body.mass * b.model.options.gravity.norm() / (4 * kn);  // (m)
+  INFO("top die " << 2.5 * height - last.z() << " m below 2.5 die heights; closed form " << squeeze
+                  << " m");
+  CHECK(std::abs((2.5 * height - last.z()) - squeeze) < 0.01 * squeeze);
 }
 
 TEST_CASE("a tetrahedron landing on a vertex: no energy from the point contact", "[failure]") {

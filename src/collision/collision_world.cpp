@@ -20,12 +20,16 @@ static_assert(sizeof(btScalar) == 8,
               "facet must link the double-precision Bullet (bullet-float64)");
 
 namespace facet {
+namespace {
+
 // Bullet's defaults are sized for metre-scale games (0.05 m tree fattening, 0.02 m contact
 // threshold); for centimetre particles they make every pair a candidate. This world's calls
 // use the scene's broadphase margin and no threshold.
 struct ScopedTuning : ScopedBulletTuning {
   explicit ScopedTuning(double dbvt_margin) : ScopedBulletTuning(dbvt_margin, 0) {}
 };
+
+}  // namespace
 
 struct CollisionWorld::Impl {
   std::vector<CollisionBody> bodies;

@@ -48,10 +48,6 @@ double bodyEnergy(const Model& model, const State& state, size_t i) {
   return kineticEnergy(model, state, i) - b.mass * model.options.gravity.dot(state.x[i]);
 }
 
-}  // namespace facet
-
-namespace facet {
-
 State initialState(const Model& model) {
   const size_t n = model.bodies.size();
   State s;

@@ -35,10 +35,6 @@ double potentialEnergy(const Model& model, const State& state);
 // Kinetic plus potential energy of dynamic body i, active or not (J).
 double bodyEnergy(const Model& model, const State& state, size_t i);
 
-}  // namespace facet
-
-namespace facet {
-
 // The state a model starts in: every body at its x0, q0, at rest, active, no forces yet.
 State initialState(const Model& model);
 

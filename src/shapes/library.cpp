@@ -6,9 +6,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "io/files.h"
 #include "geometry/dice.h"
 #include "geometry/mass_properties.h"
+#include "io/files.h"
 #include "shapes/mesh_io.h"
 
 namespace facet {

@@ -14,9 +14,9 @@
 #include <set>
 #include <sstream>
 
-#include "io/files.h"
 #include "geometry/hull.h"
 #include "geometry/mass_properties.h"
+#include "io/files.h"
 
 namespace facet {
 namespace {
