@@ -64,7 +64,6 @@ add_library(facet_scene STATIC
   src/io/files.cpp
   src/io/snapshot.cpp
   src/io/vtk.cpp
-  src/io/summary.cpp
   src/scene/scene.cpp
   src/scene/build.cpp
   src/run/result.cpp
@@ -73,6 +72,7 @@ add_library(facet_scene STATIC
   src/run/settle.cpp
   src/run/discharge_counter.cpp
   src/run/describe.cpp
+  src/run/summary.cpp
   src/run/runner.cpp
 )
 target_link_libraries(facet_scene PUBLIC facet_core PRIVATE PkgConfig::ASSIMP PkgConfig::TOMLPP)

@@ -11,7 +11,7 @@
 #include "core/simulator.h"
 #include "io/files.h"
 #include "io/snapshot.h"
-#include "io/summary.h"
+#include "run/summary.h"
 #include "io/text.h"
 #include "io/vtk.h"
 #include "run/discharge_counter.h"

@@ -1,4 +1,4 @@
-#include "io/summary.h"
+#include "run/summary.h"
 
 #include <cmath>
 #include <iomanip>
