@@ -6,6 +6,7 @@
 #include "bench/scenarios.h"
 #include "collision/exact_manifold.h"
 #include "collision/patch.h"
+#include "core/simulator.h"
 
 using namespace facet;
 
@@ -19,25 +20,27 @@ struct Cubes {
   }
 };
 
-// Elastic normal force (per kn) of a polyhedron on the wall {m . x <= c}, with the patch law
-// blended into the per-point law by face tilt, as the simulator does.
-double blendedWallForce(const PosedPolyhedron& A, const Vec3& m, double c) {
-  std::vector<ContactPoint> pts;
-  planeContacts(A, m, c, 0.0, pts);
-  double points = 0;
-  int deep = 0;
-  for (size_t k = 0; k < pts.size(); ++k) {
-    points += std::max(0.0, pts[k].depth);
-    if (pts[k].depth > pts[deep].depth) deep = static_cast<int>(k);
+// A rounded d6 of the seed's material over a floor at z = 0, in the simulator's own contact
+// path (detection, patch and point laws and their blend by face tilt).
+struct DieOnFloor {
+  Model m;
+  int die = 0;
+  DieOnFloor() {
+    const int wall = m.addMaterial(seedWallMaterial(false));
+    m.addWall(m.addShape(makePlane()), wall, Vec3::Zero());
+    die = m.addParticle(addSeedDieShape(m, DieKind::D6),
+                        m.addMaterial(seedDiceMaterial(DieKind::D6)));
+    m.options.patch_law = PatchLaw::Area;
+    m.finalize();
   }
-  Patch p;
-  double patch = 0, w = 0;
-  if (!pts.empty() && facePatch(A, nullptr, m, c, pts[deep].normal, 0.02, 0.05, p)) {
-    patch = p.corners * p.mean_depth;
-    w = p.weight;
+  // The floor's normal force on the die at rest at pose (x, q), per kn (m).
+  double forcePerKn(const Vec3& x, const Quat& q) const {
+    Simulator sim(m);
+    sim.setPose(die, x, q);
+    sim.computeForces();
+    return sim.contactForce(die).z() / m.pairs().get(0, 1).kn;
   }
-  return w * patch + (1 - w) * points;
-}
+};
 
 }  // namespace
 
@@ -97,15 +100,14 @@ TEST_CASE("patch law: a sliding face that gains corners keeps a continuous force
 TEST_CASE("patch law: a face tilting off a wall hands over to the point law continuously",
           "[patch]") {
   Cubes c;
+  const DieOnFloor floor;
   const double delta = 1e-4;
   double prev = -1, jump = 0;
   for (double tilt = 0; tilt < 0.08; tilt += 2e-5) {
     const Quat q(Eigen::AngleAxisd(tilt, Vec3::UnitX()));
     double zmin = 1e300;
     for (const Vec3& v : c.s.core.verts()) zmin = std::min(zmin, (q * v).z());
-    PosedPolyhedron A;
-    posePolyhedron(c.s.core, c.s.radius, q, Vec3(0, 0, -zmin + c.s.radius - delta), A);
-    const double blended = blendedWallForce(A, Vec3::UnitZ(), 0.0);
+    const double blended = floor.forcePerKn(Vec3(0, 0, -zmin + c.s.radius - delta), q);
     if (prev > 0) jump = std::max(jump, std::abs(blended - prev) / prev);
     prev = blended;
   }

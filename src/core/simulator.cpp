@@ -15,7 +15,7 @@ Simulator::~Simulator() = default;
 
 // One step of kick-drift-kick (integrate/integrator.h), as its stages.
 void Simulator::step() {
-  if (!state_.forces_current) startForces();
+  if (!state_.forces_current) computeForces();
   Profile* p = timer();
   {
     StageTimer t(p, Stage::Guards);
@@ -58,9 +58,8 @@ void Simulator::forces() {
   }
 }
 
-// A fresh or restored state without its forces: compute them (the laws predict velocities
-// from none), and take the energy guard's reference here.
-void Simulator::startForces() {
+// The laws predict velocities from the forces at the state; a fresh state has none yet.
+void Simulator::computeForces() {
   moveWalls(model_, state_);
   for (Vec3& f : state_.f) f.setZero();
   for (Vec3& t : state_.tau) t.setZero();

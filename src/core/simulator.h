@@ -45,6 +45,10 @@ class Simulator {
   void run(double duration);  // steps until state().time advances by `duration` (s)
   // Collision detection only (no forces, no motion), for tests and benchmarks.
   void detect();
+  // The forces at the current state, nothing moved (walls posed, collide, contact forces,
+  // body forces); the energy guard's reference is taken here. step() calls it first when the
+  // state's forces are not current; tests call it to read contactForce() at a pose.
+  void computeForces();
 
   // Contacts found in the last step: pairs index ranges of points.
   const std::vector<ContactPair>& contactPairs() const;
@@ -62,7 +66,6 @@ class Simulator {
   double potentialEnergy() const { return facet::potentialEnergy(model_, state_); }  // (J)
 
  private:
-  void startForces();
   void forces();
   Profile* timer() { return profiling_ ? &profile_ : nullptr; }
 
