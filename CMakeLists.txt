@@ -30,6 +30,7 @@ add_library(facet_core STATIC
   src/geometry/mass_properties.cpp
   src/geometry/dice.cpp
   src/geometry/shape.cpp
+  src/geometry/hopper.cpp
   src/integrate/integrator.cpp
   src/collision/exact_manifold.cpp
   src/collision/sphere_contacts.cpp
@@ -65,6 +66,8 @@ add_library(facet_scene STATIC
   src/io/snapshot.cpp
   src/io/vtk.cpp
   src/scene/scene.cpp
+  src/scene/reader.cpp
+  src/scene/read_tables.cpp
   src/scene/build.cpp
   src/run/result.cpp
   src/run/measure.cpp

@@ -9,26 +9,6 @@
 #include "shapes/mesh_io.h"
 
 namespace facet {
-namespace {
-
-using Vec2 = Eigen::Vector2d;
-
-// A box wall whose inner face is the segment a -> b of the x-z plane, extended by ext_a and
-// ext_b past its ends (to close corners); the particles are on the side of `inward`;
-// `depth` is the half extent in y.
-void addSlab(Model& m, int material, const Vec2& a, const Vec2& b, const Vec2& inward,
-             double thickness, double depth, double ext_a, double ext_b, const std::string& name) {
-  const Vec2 u = (b - a).normalized();
-  const Vec2 a2 = a - ext_a * u, b2 = b + ext_b * u;
-  const Vec2 c = 0.5 * (a2 + b2) - 0.5 * thickness * inward.normalized();
-  const Vec3 half(0.5 * (b2 - a2).norm(), depth, 0.5 * thickness);
-  const int shape = m.addShape(makeBox(half, name));
-  // Box x along the segment, z across it: a rotation about y by minus the segment's angle.
-  const Quat q(Eigen::AngleAxisd(-std::atan2(u.y(), u.x()), Vec3::UnitY()));
-  m.addWall(shape, material, Vec3(c.x(), 0, c.y()), q);
-}
-
-}  // namespace
 
 void buildScene(const Scene& sc, BuiltScene& out) {
   Model& m = out.model;
@@ -87,29 +67,14 @@ void buildScene(const Scene& sc, BuiltScene& out) {
 
   // Walls.
   if (sc.hopper.enabled) {
-    const HopperSpec& h = sc.hopper;
-    const int mat = m.materialIndex(h.material);
-    const double depth = sc.two_d ? 0.05 : 0.5 * h.gap + h.wall_thickness;
-    const double zw = h.wedgeHeight(), hw = 0.5 * h.width, ho = 0.5 * h.orifice;
-    const double t = h.wall_thickness;
-    // Side walls from the wedge top to the top; the wedge from the orifice to the sides,
-    // extended under the side walls but not into the orifice.
-    addSlab(m, mat, Vec2(hw, h.height), Vec2(hw, zw), Vec2(-1, 0), t, depth, 0, t, "side wall +x");
-    addSlab(m, mat, Vec2(-hw, zw), Vec2(-hw, h.height), Vec2(1, 0), t, depth, t, 0, "side wall -x");
-    const Vec2 inR = zw > 0 ? Vec2(-zw, hw - ho).normalized() : Vec2(0, 1);  // +x wedge wall
-    addSlab(m, mat, Vec2(hw, zw), Vec2(ho, 0), inR, t, depth, t, 0, "hopper wall +x");
-    addSlab(m, mat, Vec2(-ho, 0), Vec2(-hw, zw), Vec2(-inR.x(), inR.y()), t, depth, 0, t,
-            "hopper wall -x");
-    // The gate under the orifice, reaching under the wedge walls' ends.
-    out.gate = static_cast<int>(m.bodies.size());
-    addSlab(m, mat, Vec2(-ho - t, 0), Vec2(ho + t, 0), Vec2(0, 1), t, depth, 0, 0, "gate");
-    if (!sc.two_d) {
-      const int plane = m.addShape(makePlane("plate"));
-      // Plane body frame: surface z = 0 with normal +z pointing at the particles.
-      m.addWall(plane, mat, Vec3(0, 0.5 * h.gap, 0),
-                Quat::FromTwoVectors(Vec3::UnitZ(), -Vec3::UnitY()));
-      m.addWall(plane, mat, Vec3(0, -0.5 * h.gap, 0),
-                Quat::FromTwoVectors(Vec3::UnitZ(), Vec3::UnitY()));
+    const int mat = m.materialIndex(sc.hopper.material);
+    const HopperWalls walls = sliceHopperWalls(sc.hopper, sc.two_d);
+    std::vector<int> shape;  // model index of each of the walls' shapes
+    for (const Shape& s : walls.shapes) shape.push_back(m.addShape(s));
+    for (size_t k = 0; k < walls.pieces.size(); ++k) {
+      const HopperWalls::Piece& p = walls.pieces[k];
+      const int body = m.addWall(shape[p.shape], mat, p.x, p.q);
+      if (static_cast<int>(k) == walls.gate) out.gate = body;
     }
     out.exit_z = -sc.discharge.exit_depth - maxBound;
   }

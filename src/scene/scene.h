@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/model.h"
+#include "geometry/hopper.h"
 #include "shapes/library.h"
 
 namespace facet {
@@ -51,15 +52,10 @@ struct ParticleSet {
   double rotation_deg = 0;
 };
 
-// The slice hopper of seeds.md study 1: vertical side walls `width` apart, a wedge below
-// them at `half_angle` from the vertical (90 = flat bottom) down to an orifice of length
-// `orifice` at z = 0, between plates `gap` apart (3D), `height` from orifice to top.
-struct HopperSpec {
+// The scene's [hopper]: the slice hopper's geometry (geometry/hopper.h) and its material.
+struct HopperSpec : SliceHopper {
   bool enabled = false;
-  double width = 0.45, height = 0.60, gap = 0.025, half_angle_deg = 60, orifice = 0.12;
-  double wall_thickness = 0.01;  // (m)
   std::string material;
-  double wedgeHeight() const;  // z at which the wedge meets the side walls (m)
 };
 
 struct WallSpec {

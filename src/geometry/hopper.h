@@ -1,0 +1,35 @@
+// The slice hopper of seeds.md study 1 as wall geometry: vertical side walls `width` apart,
+// a wedge below them at `half_angle` from the vertical (90 = flat bottom) down to an orifice
+// of length `orifice` at z = 0, a gate under the orifice, and (3D) two plates `gap` apart.
+// Every wall is a sharp box `wall_thickness` thick whose inner face is the rig's surface.
+// Units: m, angles in degrees.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "geometry/shape.h"
+
+namespace facet {
+
+struct SliceHopper {
+  double width = 0.45, height = 0.60, gap = 0.025, half_angle_deg = 60, orifice = 0.12;  // (m)
+  double wall_thickness = 0.01;                                                          // (m)
+  double wedgeHeight() const;  // z at which the wedge meets the side walls (m)
+};
+
+// The walls' shapes and poses, in the order they become bodies: the side walls, the wedge
+// walls, the gate, then (3D) the two plates, which share one plane shape.
+struct HopperWalls {
+  struct Piece {
+    int shape = 0;  // index into shapes
+    Vec3 x = Vec3::Zero();
+    Quat q = Quat::Identity();
+  };
+  std::vector<Shape> shapes;
+  std::vector<Piece> pieces;
+  int gate = -1;  // index into pieces
+};
+// `two_d`: no plates, and walls deep enough in y for the 2D mode.
+HopperWalls sliceHopperWalls(const SliceHopper& hopper, bool two_d);
+
+}  // namespace facet
