@@ -236,10 +236,10 @@ struct Renderer::Impl {
     auto it = shapes.find(shape);
     if (it != shapes.end()) return it->second;
     const Shape& s = mdl.shapes[shape];
-    MeshData d = s.type == ShapeType::Sphere
-                     ? (s.disc ? discMesh(s.radius, s.volume / (kPi * s.radius * s.radius))
-                               : sphereMesh(s.radius))
-                     : polyhedronMesh(s.core, s.radius);
+    MeshData d = s.type == ShapeType::Disc
+                     ? discMesh(s.sweep_radius, s.volume / (kPi * s.sweep_radius * s.sweep_radius))
+                 : s.type == ShapeType::Sphere ? sphereMesh(s.sweep_radius)
+                                               : polyhedronMesh(s.core, s.sweep_radius);
     return shapes[shape] = upload(d);
   }
   void draw(const Mesh& m, const Mat4& vp, const Mat4& model4, Rgb c, float alpha) {

@@ -237,7 +237,7 @@ TEST_CASE("a stack at rest: no creep and no energy drift over a long settle", "[
   const Shape& die = b.model.shapes[body.shape];
   double top = -1;
   for (const Vec3& v : die.core.verts()) top = std::max(top, v.z());
-  const double height = 2 * (top + die.radius);                            // across faces (m)
+  const double height = 2 * (top + die.sweep_radius);                      // across faces (m)
   const double kn = b.model.pairs().get(body.material, body.material).kn;  // (N/m)
   const double squeeze = 6 * body.mass * b.model.options.gravity.norm() / (4 * kn);  // (m)
   INFO("top die " << 2.5 * height - last.z() << " m below 2.5 die heights; closed form " << squeeze

@@ -144,7 +144,7 @@ TEST_CASE("seed dice: sharp and rounded volumes within 0.5 % of the study's tabl
 
 TEST_CASE("a shape's body frame is principal and centred", "[geometry]") {
   const Shape s = makePolyhedron(roundedDieCore(DieKind::D10, 2.73e-6, 0.001), 0.001, "d10");
-  const MassProperties mp = massFromMoments(roundedPolyhedronMoments(s.core, s.radius));
+  const MassProperties mp = massFromMoments(roundedPolyhedronMoments(s.core, s.sweep_radius));
   CHECK(mp.com.norm() < 1e-14);
   const Mat3 off = mp.inertiaPerDensity - Mat3(mp.inertiaPerDensity.diagonal().asDiagonal());
   CHECK(off.norm() < 1e-12 * mp.inertiaPerDensity.norm());

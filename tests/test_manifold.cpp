@@ -156,10 +156,10 @@ TEST_CASE("rounded dice pairs: exact manifold equals the brute-force reference",
         // Bisection on the separation for the target deepest overlap (reference depths).
         double lo = 0.0, hi = 0.06;
         PosedPolyhedron A, B;
-        posePolyhedron(ca, w.model.shapes[0].radius, qa, Vec3::Zero(), A);
+        posePolyhedron(ca, w.model.shapes[0].sweep_radius, qa, Vec3::Zero(), A);
         for (int it = 0; it < 80; ++it) {
           const double s = 0.5 * (lo + hi);
-          posePolyhedron(cb, w.model.shapes[1].radius, qb, dir * s + lateral, B);
+          posePolyhedron(cb, w.model.shapes[1].sweep_radius, qb, dir * s + lateral, B);
           auto ref = reference(A, B);
           // Cores that intersect (exact separating-axis test) count as too deep.
           std::vector<ContactPoint> sat;
@@ -167,7 +167,7 @@ TEST_CASE("rounded dice pairs: exact manifold equals the brute-force reference",
               sharpPairContacts(A, B, sat) > 0 ? 1.0 : (ref.empty() ? -1.0 : maxDepth(ref));
           (d > target ? lo : hi) = s;
         }
-        posePolyhedron(cb, w.model.shapes[1].radius, qb, dir * hi + lateral, B);
+        posePolyhedron(cb, w.model.shapes[1].sweep_radius, qb, dir * hi + lateral, B);
         const auto ref = reference(A, B);
         if (ref.empty()) continue;
         sim.setPose(w.a, Vec3::Zero(), qa);
@@ -226,12 +226,12 @@ TEST_CASE("rounded dice on a floor and on a box wall: exact depths", "[manifold]
       for (const Vec3& v : s.core.verts()) zmin = std::min(zmin, (q * v).z());
       for (double x : {0.0, 0.3}) {  // the plane (z = 0), then the box (its top face at z = 0.5)
         const double top = x == 0 ? 0.0 : 0.5;
-        const Vec3 pos(x + 0.01 * (U(rng) - 0.5), 0, top - zmin + s.radius - target);
+        const Vec3 pos(x + 0.01 * (U(rng) - 0.5), 0, top - zmin + s.sweep_radius - target);
         sim.setPose(die, pos, q);
         sim.detect();
         std::map<uint32_t, double> expect;
         for (size_t i = 0; i < s.core.verts().size(); ++i) {
-          const double depth = s.radius - ((pos + q * s.core.verts()[i]).z() - top);
+          const double depth = s.sweep_radius - ((pos + q * s.core.verts()[i]).z() - top);
           if (depth > 0) expect[featureKey(FeatureKind::VertexA, static_cast<int>(i), 0)] = depth;
         }
         std::map<uint32_t, double> got;

@@ -47,14 +47,15 @@ struct DieOnFloor {
 TEST_CASE("patch law: yaw between two faces does not change the stiffness; the seed's does",
           "[patch]") {
   Cubes c;
-  const double delta = 1e-4, h = c.s.core.inradius() + c.s.radius;
+  const double delta = 1e-4, h = c.s.core.inradius() + c.s.sweep_radius;
   PosedPolyhedron A, B;
   double lo = 1e300, hi = 0;
   for (int deg = 0; deg <= 90; ++deg) {
     // B on top: A is body a, so the normal points up (a -> b).
-    posePolyhedron(c.s.core, c.s.radius, Quat(Eigen::AngleAxisd(deg * kPi / 180, Vec3::UnitZ())),
+    posePolyhedron(c.s.core, c.s.sweep_radius,
+                   Quat(Eigen::AngleAxisd(deg * kPi / 180, Vec3::UnitZ())),
                    Vec3(0, 0, 2 * h - delta), B);
-    posePolyhedron(c.s.core, c.s.radius, Quat::Identity(), Vec3::Zero(), A);
+    posePolyhedron(c.s.core, c.s.sweep_radius, Quat::Identity(), Vec3::Zero(), A);
     std::vector<ContactPoint> v;
     roundedPairContacts(A, B, Vec3::UnitZ(), 0.0, v);
     double pts = 0;
@@ -71,13 +72,13 @@ TEST_CASE("patch law: yaw between two faces does not change the stiffness; the s
 
 TEST_CASE("patch law: a sliding face that gains corners keeps a continuous force", "[patch]") {
   Cubes c;
-  const double delta = 1e-4, h = c.s.core.inradius() + c.s.radius;
+  const double delta = 1e-4, h = c.s.core.inradius() + c.s.sweep_radius;
   PosedPolyhedron A, B;
-  posePolyhedron(c.s.core, c.s.radius, Quat::Identity(), Vec3::Zero(), A);
+  posePolyhedron(c.s.core, c.s.sweep_radius, Quat::Identity(), Vec3::Zero(), A);
   const Quat yaw(Eigen::AngleAxisd(0.5, Vec3::UnitZ()));
   double prevPts = -1, prevPatch = -1, jumpPts = 0, jumpPatch = 0;
   for (double x = 0; x < 0.016; x += 2e-6) {
-    posePolyhedron(c.s.core, c.s.radius, yaw, Vec3(x, 0.3 * x, 2 * h - delta), B);
+    posePolyhedron(c.s.core, c.s.sweep_radius, yaw, Vec3(x, 0.3 * x, 2 * h - delta), B);
     std::vector<ContactPoint> v;
     roundedPairContacts(A, B, Vec3::UnitZ(), 0.0, v);
     double pts = 0;
@@ -107,7 +108,7 @@ TEST_CASE("patch law: a face tilting off a wall hands over to the point law cont
     const Quat q(Eigen::AngleAxisd(tilt, Vec3::UnitX()));
     double zmin = 1e300;
     for (const Vec3& v : c.s.core.verts()) zmin = std::min(zmin, (q * v).z());
-    const double blended = floor.forcePerKn(Vec3(0, 0, -zmin + c.s.radius - delta), q);
+    const double blended = floor.forcePerKn(Vec3(0, 0, -zmin + c.s.sweep_radius - delta), q);
     if (prev > 0) jump = std::max(jump, std::abs(blended - prev) / prev);
     prev = blended;
   }
@@ -123,7 +124,7 @@ TEST_CASE("patch law: a d10 on its kite pushes at the kite's area centroid", "[p
   PosedPolyhedron A;
   double zmin = 1e300;
   for (const Vec3& v : s.core.verts()) zmin = std::min(zmin, (q * v).z());
-  posePolyhedron(s.core, s.radius, q, Vec3(0, 0, -zmin + s.radius - 1e-5), A);
+  posePolyhedron(s.core, s.sweep_radius, q, Vec3(0, 0, -zmin + s.sweep_radius - 1e-5), A);
   Patch p;
   REQUIRE(facePatch(A, nullptr, Vec3::UnitZ(), 0.0, -Vec3::UnitZ(), 0.02, 0.05, p));
   // Area centroid of the kite (fan of triangles) and the mean of its corners.

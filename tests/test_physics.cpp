@@ -52,7 +52,7 @@ Quat faceDown(const Shape& s, int f) {
 double restHeight(const Shape& s, const Quat& q, double overlap) {
   double zmin = 1e300;
   for (const Vec3& v : s.core.verts()) zmin = std::min(zmin, (q * v).z());
-  return -zmin + s.radius - overlap;
+  return -zmin + s.sweep_radius - overlap;
 }
 
 }  // namespace
@@ -213,7 +213,7 @@ TEST_CASE("a cube on a rising incline slides at tan = mu, or tips over its edge 
     // A rounded cube pivots on its rounded edge: the com passes over the contact when
     // tan(theta) = h / (h + r), h the core's half edge (41.1 deg for the seed's d6, not 45).
     const double h = s.core.inradius();
-    const double tip = std::atan(h / (h + s.radius));
+    const double tip = std::atan(h / (h + s.sweep_radius));
     INFO("mu " << mu << ": slides at " << slide_at * deg << " deg, tips at " << tip_at * deg
                << " deg");
     if (mu < 1) {

@@ -55,8 +55,8 @@ BulletDynamics::BulletDynamics(const Model& model, const State& start) : impl_(n
     std::unique_ptr<btCollisionShape> shape;
     Vec3 x = start.x[i];
     Quat q = start.q[i];
-    if (s.type == ShapeType::Sphere) {
-      shape = std::make_unique<btSphereShape>(s.radius);
+    if (isRound(s.type)) {
+      shape = std::make_unique<btSphereShape>(s.sweep_radius);
     } else if (s.type == ShapeType::Plane) {
       const Vec3 n = q * Vec3::UnitZ();
       shape = std::make_unique<btStaticPlaneShape>(toBt(n), n.dot(x));
@@ -65,7 +65,7 @@ BulletDynamics::BulletDynamics(const Model& model, const State& start) : impl_(n
     } else {
       // The rounded polyhedron as Bullet models it: the core's hull with margin = rounding.
       auto hull = std::make_unique<btConvexHullShape>();
-      hull->setMargin(s.radius > 0 ? s.radius : 1e-4);
+      hull->setMargin(s.sweep_radius > 0 ? s.sweep_radius : 1e-4);
       for (const Vec3& v : s.core.verts()) hull->addPoint(toBt(v), false);
       hull->recalcLocalAabb();
       shape = std::move(hull);

@@ -109,9 +109,9 @@ int info(int argc, char** argv) {
       if (kinds[k])
         std::printf("%s%d with %d%s corners", sep, kinds[k], k, k == 8 ? "+" : ""), sep = ", ";
     std::printf("); edges %.6g to %.6g m\n", shortestEdge(s.core), longestEdge(s.core));
-    if (s.radius > 0)
+    if (s.sweep_radius > 0)
       std::printf("  rounded: core volume %.6g m^3, rounding radius %g m\n",
-                  polyhedronMoments(s.core).volume, s.radius);
+                  polyhedronMoments(s.core).volume, s.sweep_radius);
     else
       std::printf("  sharp (no rounding)\n");
   }

@@ -57,11 +57,11 @@ CollisionWorld::CollisionWorld(const std::vector<Shape>& shapes,
   Impl& I = *impl_;
   for (const Shape& s : shapes) {
     I.bounding_radius.push_back(s.bounding_radius);
-    if (s.type == ShapeType::Sphere) {
-      I.shapes.emplace_back(new btSphereShape(s.radius));
+    if (isRound(s.type)) {
+      I.shapes.emplace_back(new btSphereShape(s.sweep_radius));
     } else if (s.type == ShapeType::Polyhedron) {
       auto* hull = new btConvexHullShape();
-      hull->setMargin(s.radius);  // the rounding radius is Bullet's margin; set before points
+      hull->setMargin(s.sweep_radius);  // the rounding radius is Bullet's margin; set before points
       for (const Vec3& v : s.core.verts()) hull->addPoint(toBt(v), false);
       hull->recalcLocalAabb();
       I.shapes.emplace_back(hull);

@@ -82,15 +82,15 @@ void Model::finalize(double impact_speed) {
   std::set<Kind> kinds;
   for (const Body& b : bodies) {
     const Shape& s = shapes[b.shape];
-    if (s.disc && !options.two_d)
+    if (s.type == ShapeType::Disc && !options.two_d)
       throw ModelError("shape '" + s.name + "' is a disc, which only a 2D scene can use");
     Kind k{b.shape, b.material, 0, 0, 1, b.kind != BodyKind::Dynamic};
     if (!k.wall) {
       const double imin = b.inertia.minCoeff();
-      const double rho = s.type == ShapeType::Sphere ? s.radius : s.bounding_radius;
+      const double rho = isRound(s.type) ? s.sweep_radius : s.bounding_radius;
       // A contact at lever arm rho loads the body through 1/m + rho^2 / I_min at worst.
       k.m_t = 1.0 / (1.0 / b.mass + rho * rho / imin);
-      k.m_n = s.type == ShapeType::Sphere ? b.mass : k.m_t;
+      k.m_n = isRound(s.type) ? b.mass : k.m_t;
     }
     if (s.type == ShapeType::Polyhedron) k.points = s.core.maxFaceVertices();
     kinds.insert(k);
@@ -115,8 +115,8 @@ void Model::finalize(double impact_speed) {
       // A face-face patch has at most as many corners as its two faces together.
       const int points =
           sj.type == ShapeType::Plane ? i->points : std::max(1, i->points + j->points - 1);
-      const double ri = si.radius;
-      const double rj = sj.type == ShapeType::Plane ? 0.0 : sj.radius;
+      const double ri = si.sweep_radius;
+      const double rj = sj.type == ShapeType::Plane ? 0.0 : sj.sweep_radius;
       const double rstar = (ri > 0 && rj > 0) ? ri * rj / (ri + rj) : std::max(ri, rj);
       double kn = p.kn, kt = p.kt, contact = 0;
       if (p.law == NormalLaw::Hertz) {
@@ -173,7 +173,7 @@ void Model::finalize(double impact_speed) {
   }
   for (const Body& b : bodies) {
     const Shape& sh = shapes[b.shape];
-    if (b.kind == BodyKind::Dynamic && sh.type == ShapeType::Polyhedron && sh.radius == 0) {
+    if (b.kind == BodyKind::Dynamic && sh.type == ShapeType::Polyhedron && sh.sweep_radius == 0) {
       stability_.warnings.push_back(
           "sharp particles ('" + sh.name +
           "', no rounding): in the small-hopper study (scenes/studies/small_hopper_methods.toml) "
@@ -214,10 +214,10 @@ void Model::deriveStepConstants() {
   energy_scale_J_ = 0;
   for (size_t i = 0; i < bodies.size(); ++i) {
     const Shape& s = shapes[bodies[i].shape];
-    if (s.type == ShapeType::Sphere)
-      body_size_m_[i] = s.radius;
+    if (isRound(s.type))
+      body_size_m_[i] = s.sweep_radius;
     else if (s.type == ShapeType::Polyhedron && !s.thin)
-      body_size_m_[i] = s.core.inradius() + s.radius;
+      body_size_m_[i] = s.core.inradius() + s.sweep_radius;
     if (s.type == ShapeType::Plane) planes_.push_back(static_cast<int>(i));
     if (bodies[i].kind == BodyKind::Dynamic)
       energy_scale_J_ += bodies[i].mass * options.gravity.norm() * body_size_m_[i];

@@ -41,7 +41,7 @@ const PosedPolyhedron& Workspace::posed(const Model& model, const State& state, 
   if (posed_stamp[i] != collide_count && posed_stamp[i] != kForever) {
     const Body& b = model.bodies[i];
     const Shape& s = model.shapes[b.shape];
-    posePolyhedron(s.core, s.radius, state.q[i], state.x[i], posed_cache[i]);
+    posePolyhedron(s.core, s.sweep_radius, state.q[i], state.x[i], posed_cache[i]);
     posed_cache[i].thin = s.thin;
     posed_stamp[i] = b.kind == BodyKind::Static ? kForever : collide_count;
   }

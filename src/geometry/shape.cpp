@@ -9,7 +9,7 @@ Shape makeSphere(double radius, const std::string& name) {
   Shape s;
   s.name = name;
   s.type = ShapeType::Sphere;
-  s.radius = radius;
+  s.sweep_radius = radius;
   s.bounding_radius = radius;
   s.volume = 4.0 / 3.0 * kPi * radius * radius * radius;
   const double i = 0.4 * s.volume * radius * radius;
@@ -21,7 +21,7 @@ Shape makeDisc(double radius, double thickness, const std::string& name) {
   if (!(radius > 0)) throw ModelError("disc '" + name + "': radius must be > 0 m");
   if (!(thickness > 0)) throw ModelError("disc '" + name + "': thickness must be > 0 m");
   Shape s = makeSphere(radius, name);
-  s.disc = true;
+  s.type = ShapeType::Disc;
   s.volume = kPi * radius * radius * thickness;
   const double r2 = radius * radius, t2 = thickness * thickness;
   const double across = s.volume * (3 * r2 + t2) / 12;  // about x and z
@@ -37,7 +37,7 @@ Shape makePolyhedron(const ConvexPolyhedron& core, double rounding, const std::s
   Shape s;
   s.name = name;
   s.type = ShapeType::Polyhedron;
-  s.radius = rounding;
+  s.sweep_radius = rounding;
   // Keep the input axes when they are already principal (eigenvectors of a degenerate
   // tensor, such as a cube's, are otherwise arbitrary).
   const Mat3& J = mp.inertiaPerDensity;

@@ -9,21 +9,29 @@
 namespace facet {
 
 enum class ShapeType {
-  Sphere,      // radius = sphere radius; closed-form contacts
-  Polyhedron,  // core swept by a sphere of `radius` (0 = sharp)
+  Sphere,      // a point swept by sweep_radius; closed-form contacts
+  Polyhedron,  // its core swept by sweep_radius, the rounding (0 = sharp)
   Plane,       // half-space {x : n . x <= 0} in the body frame (n = +z); walls only
+  Disc,        // 2D only: a cylinder with its axis along y, touching others as the circle of
+               // sweep_radius in the x-z plane (a sphere's contacts), with a cylinder's inertia
 };
+
+// Spheres and discs: contacts of a point swept by sweep_radius (the closed forms).
+inline bool isRound(ShapeType t) {
+  return t == ShapeType::Sphere || t == ShapeType::Disc;
+}
 
 struct Shape {
   std::string name;
   ShapeType type = ShapeType::Sphere;
-  double radius = 0;           // sphere radius, or rounding radius of a polyhedron (m)
+  // Every shape is a core (a point for a sphere, a convex polyhedron) swept by a sphere of
+  // this radius: a sphere's radius, a polyhedron's rounding (Bullet's margin) (m).
+  double sweep_radius = 0;
   ConvexPolyhedron core;       // body frame: centre of mass at the origin, principal axes
   double bounding_radius = 0;  // radius of the bounding sphere about the origin (m)
   double volume = 0;           // (m^3)
   Vec3 inertia_per_density = Vec3::Zero();  // principal moments / density (m^5)
   bool thin = false;  // a flat polygon (triangle-mesh wall piece); both sides solid
-  bool disc = false;  // a Sphere-type disc (2D only): contacts of a circle, a cylinder's inertia
 };
 
 // Shapes in their body frame. Sphere and rounded/sharp polyhedra are centred on their

@@ -26,14 +26,14 @@ void writeVtk(const std::string& path, const Model& m, const State& s,
     } else {
       // A sphere (or disc) as an octahedron-subdivided ball: 18 vertices, 32 triangles.
       const int nl = 4, nm = 8;
-      verts.push_back({0, 0, sh.radius});
+      verts.push_back({0, 0, sh.sweep_radius});
       for (int a = 1; a < nl; ++a)
         for (int c = 0; c < nm; ++c) {
           const double th = kPi * a / nl, ph = 2 * kPi * c / nm;
-          verts.push_back(sh.radius * Vec3(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph),
-                                           std::cos(th)));
+          verts.push_back(sh.sweep_radius * Vec3(std::sin(th) * std::cos(ph),
+                                                 std::sin(th) * std::sin(ph), std::cos(th)));
         }
-      verts.push_back({0, 0, -sh.radius});
+      verts.push_back({0, 0, -sh.sweep_radius});
       const int last = static_cast<int>(verts.size()) - 1;
       for (int c = 0; c < nm; ++c) faces.push_back({0, 1 + c, 1 + (c + 1) % nm});
       for (int a = 0; a + 1 < nl - 1; ++a)

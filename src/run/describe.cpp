@@ -54,12 +54,13 @@ std::string describeScene(const Scene& sc, const BuiltScene& b) {
     const Shape& sh = m.shapes[m.bodies[body].shape];
     o << "  " << std::left << std::setw(10) << p.name << std::right << std::setw(5) << p.count
       << "  ";
-    if (sh.type == ShapeType::Sphere)
-      o << (sh.disc ? "disc" : "sphere") << " d = " << fmt("%.4g", 2 * sh.radius) << " m";
+    if (isRound(sh.type))
+      o << (sh.type == ShapeType::Disc ? "disc" : "sphere")
+        << " d = " << fmt("%.4g", 2 * sh.sweep_radius) << " m";
     else
-      o << (sh.radius > 0 ? "rounded" : "sharp") << " polyhedron, " << sh.core.verts().size()
+      o << (sh.sweep_radius > 0 ? "rounded" : "sharp") << " polyhedron, " << sh.core.verts().size()
         << " vertices, " << sh.core.faces().size() << " faces"
-        << (sh.radius > 0 ? ", r = " + fmt("%.3g", sh.radius) + " m" : "");
+        << (sh.sweep_radius > 0 ? ", r = " + fmt("%.3g", sh.sweep_radius) + " m" : "");
     o << ", " << fmt("%.4g", sh.volume) << " m^3, " << fmt("%.4g", m.bodies[body].mass)
       << " kg each, " << p.material << "\n";
   }

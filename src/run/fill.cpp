@@ -25,7 +25,7 @@ bool fitsWalls(const Simulator& sim, const Shape& s, const Quat& q, const Vec3& 
       double dist = -1e300;
       for (const PolyFace& f : ws.core.faces())
         dist = std::max(dist, f.normal.dot(local) - f.offset);
-      if (dist - ws.radius < s.bounding_radius + 1e-4) return false;
+      if (dist - ws.sweep_radius < s.bounding_radius + 1e-4) return false;
     }
   }
   return true;
@@ -34,11 +34,11 @@ bool fitsWalls(const Simulator& sim, const Shape& s, const Quat& q, const Vec3& 
 }  // namespace
 
 double supportExtent(const Shape& s, const Quat& q, const Vec3& n) {
-  if (s.type != ShapeType::Polyhedron) return s.radius;
+  if (s.type != ShapeType::Polyhedron) return s.sweep_radius;
   const Vec3 local = q.conjugate() * n;
   double h = -1e300;
   for (const Vec3& v : s.core.verts()) h = std::max(h, v.dot(local));
-  return h + s.radius;
+  return h + s.sweep_radius;
 }
 
 Quat randomOrientation(std::mt19937_64& rng, bool two_d) {

@@ -15,11 +15,11 @@ namespace {
 
 // Height of the centre above a surface it rests on, for the shape rotated by q (m).
 double restHeight(const Shape& s, const Quat& q) {
-  if (s.type != ShapeType::Polyhedron) return s.radius;
+  if (s.type != ShapeType::Polyhedron) return s.sweep_radius;
   const Vec3 down = q.conjugate() * Vec3(0, 0, -1);
   double h = -1e300;
   for (const Vec3& v : s.core.verts()) h = std::max(h, v.dot(down));
-  return h + s.radius;
+  return h + s.sweep_radius;
 }
 
 }  // namespace

@@ -29,18 +29,19 @@ void detectPair(const Model& model, const State& state, Workspace& ws, int a, in
     m = state.q[i] * Vec3::UnitZ();
     off = m.dot(state.x[i]);
   };
-  if (sa.type == ShapeType::Sphere && sb.type == ShapeType::Sphere) {
-    if (sphereSphere(state.x[a], sa.radius, state.x[b], sb.radius, reach, c)) points.push_back(c);
-  } else if (sa.type == ShapeType::Sphere && sb.type == ShapeType::Plane) {
+  if (isRound(sa.type) && isRound(sb.type)) {
+    if (sphereSphere(state.x[a], sa.sweep_radius, state.x[b], sb.sweep_radius, reach, c))
+      points.push_back(c);
+  } else if (isRound(sa.type) && sb.type == ShapeType::Plane) {
     Vec3 m;
     double off;
     planeOf(b, m, off);
-    if (spherePlane(state.x[a], sa.radius, m, off, reach, c)) points.push_back(c);
-  } else if (sa.type == ShapeType::Sphere && sb.type == ShapeType::Polyhedron) {
-    if (spherePolyhedron(state.x[a], sa.radius, ws.posed(model, state, b), reach, c))
+    if (spherePlane(state.x[a], sa.sweep_radius, m, off, reach, c)) points.push_back(c);
+  } else if (isRound(sa.type) && sb.type == ShapeType::Polyhedron) {
+    if (spherePolyhedron(state.x[a], sa.sweep_radius, ws.posed(model, state, b), reach, c))
       points.push_back(c);
-  } else if (sa.type == ShapeType::Polyhedron && sb.type == ShapeType::Sphere) {
-    if (spherePolyhedron(state.x[b], sb.radius, ws.posed(model, state, a), reach, c)) {
+  } else if (sa.type == ShapeType::Polyhedron && isRound(sb.type)) {
+    if (spherePolyhedron(state.x[b], sb.sweep_radius, ws.posed(model, state, a), reach, c)) {
       c.normal = -c.normal;
       points.push_back(c);
     }
@@ -52,7 +53,7 @@ void detectPair(const Model& model, const State& state, Workspace& ws, int a, in
   } else if (sa.type == ShapeType::Polyhedron && sb.type == ShapeType::Polyhedron) {
     const PosedPolyhedron& A = ws.posed(model, state, a);
     const PosedPolyhedron& B = ws.posed(model, state, b);
-    if (sa.radius == 0 && sb.radius == 0) {
+    if (sa.sweep_radius == 0 && sb.sweep_radius == 0) {
       sharpPairContacts(A, B, points);
     } else {
       const Vec3 n = dir ? *dir : Vec3(state.x[b] - state.x[a]);
@@ -76,13 +77,14 @@ void detectPair(const Model& model, const State& state, Workspace& ws, int a, in
   for (int k = first; k < first + count; ++k) {
     const double d = points[k].depth;
     const bool coreHit = sa.type == ShapeType::Polyhedron && sb.type == ShapeType::Polyhedron &&
-                         (sa.radius > 0 || sb.radius > 0) && d >= sa.radius + sb.radius;
+                         (sa.sweep_radius > 0 || sb.sweep_radius > 0) &&
+                         d >= sa.sweep_radius + sb.sweep_radius;
     if (d > limit || coreHit) {
       std::ostringstream s;
       s << "overlap " << d << " m between body " << a << " (" << sa.name << ") and body " << b
         << " (" << sb.name << ") exceeds ";
       if (coreHit)
-        s << "the sum of their rounding radii " << sa.radius + sb.radius
+        s << "the sum of their rounding radii " << sa.sweep_radius + sb.sweep_radius
           << " m (their cores intersect)";
       else
         s << "the limit " << limit << " m (max_overlap_fraction of the smaller body's size)";
@@ -116,7 +118,7 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
     if (sa.type == ShapeType::Polyhedron && sb.type == ShapeType::Polyhedron) {
       Vec3 n;
       double dist;
-      if (sa.radius == 0 && sb.radius == 0) {
+      if (sa.sweep_radius == 0 && sb.sweep_radius == 0) {
         n = Vec3::Zero();
       } else if (auto it = state.contact_normal.find(historyKey(a, b, 0));
                  it != state.contact_normal.end()) {

@@ -54,8 +54,8 @@ void pairForces(const Model& model, State& state, Workspace& ws, const ContactPa
   const double inv = (ba.kind == BodyKind::Dynamic ? 1.0 / ba.mass : 0.0) +
                      (bb.kind == BodyKind::Dynamic ? 1.0 / bb.mass : 0.0);
   const double m_eff = 1.0 / inv;
-  const double ra = sa.type == ShapeType::Plane ? 0.0 : sa.radius;
-  const double rb = sb.type == ShapeType::Plane ? 0.0 : sb.radius;
+  const double ra = sa.type == ShapeType::Plane ? 0.0 : sa.sweep_radius;
+  const double rb = sb.type == ShapeType::Plane ? 0.0 : sb.sweep_radius;
   const double r_eff = (ra > 0 && rb > 0) ? ra * rb / (ra + rb) : std::max(ra, rb);
   const ContactPoint* pts = &ws.points[cp.first];
   const int n = cp.count;
@@ -152,7 +152,7 @@ void pairForces(const Model& model, State& state, Workspace& ws, const ContactPa
   apply(b, Ft, at);
   apply(a, -Ft, at);
   // Rolling resistance, spheres only.
-  if (p.mu_roll > 0 && sa.type == ShapeType::Sphere) {
+  if (p.mu_roll > 0 && isRound(sa.type)) {
     const Vec3 wrel = ws.w_pred[a] - ws.w_pred[b];
     const Vec3 M = rollingTorque(p, f_rep_total, nn, wrel, dt, r_eff, pair_hist.rolling);
     ws.contact_torque[a] += M;
