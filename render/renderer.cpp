@@ -331,7 +331,7 @@ Image Renderer::draw(const SceneView& view, const State& state, const Camera& ca
     const Body& b = m.bodies[i];
     const Shape& s = m.shapes[b.shape];
     const int ii = static_cast<int>(i);
-    if (b.kind == BodyKind::Dynamic) {
+    if (b.mobility == Mobility::Dynamic) {
       const int set = i < view.set_of.size() ? view.set_of[i] : -1;
       const Rgb c =
           style.color == ColorMode::Speed ? ramp(state.v[i].norm() / style.speed_max)
@@ -396,7 +396,7 @@ Image Renderer::draw(const SceneView& view, const State& state, const Camera& ca
                   len < 0.01 ? len * 1e3 : len * 1e2);
     img.text(12, height_ - 40, lab, ink, 2);
   }
-  if (style.color == ColorMode::Kind) {
+  if (style.color == ColorMode::Set) {
     int y = 12;
     for (size_t k = 0; k < view.set_names.size(); ++k) {
       const int w = Image::textWidth(view.set_names[k]);

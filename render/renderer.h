@@ -36,7 +36,7 @@ Camera cameraPreset(const std::string& name, const Scene& scene, const BuiltScen
 Camera sceneCamera(const Scene& scene, const BuiltScene& built);
 
 struct FrameStyle {
-  ColorMode color = ColorMode::Kind;
+  ColorMode color = ColorMode::Set;
   double speed_max = 1.0;  // top of the colour bar (m/s for speed, rad/s for spin)
   bool overlay = true;     // time stamp, scale bar, legend
   bool walls = true;

@@ -70,7 +70,7 @@ BulletDynamics::BulletDynamics(const Model& model, const State& start) : impl_(n
       hull->recalcLocalAabb();
       shape = std::move(hull);
     }
-    const bool dynamic = b.kind == BodyKind::Dynamic;
+    const bool dynamic = b.mobility == Mobility::Dynamic;
     const btScalar mass = dynamic ? b.mass : 0;
     const btVector3 inertia = dynamic ? toBt(b.inertia) : btVector3(0, 0, 0);
     const btTransform t = toBt(x, q);
@@ -113,7 +113,7 @@ void BulletDynamics::read(State& out) const {
   out.time = time_;
   for (size_t i = 0; i < m.bodies.size(); ++i) {
     const btRigidBody* b = impl_->bodies[i].get();
-    if (!b || m.bodies[i].kind != BodyKind::Dynamic) continue;
+    if (!b || m.bodies[i].mobility != Mobility::Dynamic) continue;
     const btTransform& t = b->getCenterOfMassTransform();
     out.x[i] = fromBt(t.getOrigin());
     out.q[i] = fromBt(t.getRotation());

@@ -108,7 +108,7 @@ void placeOnGrid(Simulator& sim, int first, double hx, double hy, double spacing
   const int ny = std::max(1, static_cast<int>(std::floor(2 * hy / spacing)));
   std::vector<int> ids;  // the dynamic bodies from `first` on
   for (int i = first; i < static_cast<int>(sim.model().bodies.size()); ++i)
-    if (sim.model().bodies[i].kind == BodyKind::Dynamic) ids.push_back(i);
+    if (sim.model().bodies[i].mobility == Mobility::Dynamic) ids.push_back(i);
   const int n = static_cast<int>(ids.size());
   double rmax = 0;
   for (int id : ids)

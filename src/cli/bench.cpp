@@ -296,7 +296,7 @@ int benchBaseline(int argc, char** argv) {
   BuiltScene b;
   buildScene(sc, b);
   for (const Body& body : b.model.bodies)
-    if (body.kind == BodyKind::Kinematic)
+    if (body.mobility == Mobility::Kinematic)
       throw std::runtime_error(path + ": moving walls are not part of the baseline");
   Simulator sim(b.model);
   for (int i : b.particles) {

@@ -44,7 +44,7 @@ double potentialEnergy(const Model& model, const State& state) {
 
 double bodyEnergy(const Model& model, const State& state, size_t i) {
   const Body& b = model.bodies[i];
-  if (b.kind != BodyKind::Dynamic) return 0;
+  if (b.mobility != Mobility::Dynamic) return 0;
   return kineticEnergy(model, state, i) - b.mass * model.options.gravity.dot(state.x[i]);
 }
 

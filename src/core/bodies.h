@@ -18,7 +18,7 @@ struct BlowUpError : std::runtime_error {
 
 // A dynamic body in the simulation: integrated, detected, counted in the energy.
 inline bool moves(const Model& model, const State& state, size_t i) {
-  return model.bodies[i].kind == BodyKind::Dynamic && state.active[i];
+  return model.bodies[i].mobility == Mobility::Dynamic && state.active[i];
 }
 
 // World angular velocity of dynamic body i with angular momentum L (kg m^2/s) at its

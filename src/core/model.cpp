@@ -34,7 +34,7 @@ int Model::addParticle(int shape, int material) {
   Body b;
   b.shape = shape;
   b.material = material;
-  b.kind = BodyKind::Dynamic;
+  b.mobility = Mobility::Dynamic;
   const double rho = materials.at(material).density;
   b.mass = rho * s.volume;
   b.inertia = rho * s.inertia_per_density;
@@ -48,7 +48,7 @@ int Model::addWall(int shape, int material, const Vec3& x, const Quat& q, const 
   Body b;
   b.shape = shape;
   b.material = material;
-  b.kind = motion.type == Motion::None ? BodyKind::Static : BodyKind::Kinematic;
+  b.mobility = motion.type == Motion::None ? Mobility::Static : Mobility::Kinematic;
   b.motion = motion;
   b.x0 = x;
   b.q0 = q.normalized();
@@ -59,12 +59,12 @@ int Model::addWall(int shape, int material, const Vec3& x, const Quat& q, const 
 
 namespace {
 
-struct Kind {
+struct Species {
   int shape, material;
   double m_n, m_t;  // effective masses for normal and tangential loads (kg); 0 for walls
   int points;       // largest number of contact points this body brings to a patch
   bool wall;
-  bool operator<(const Kind& o) const {
+  bool operator<(const Species& o) const {
     return std::tie(shape, material, wall) < std::tie(o.shape, o.material, o.wall);
   }
 };
@@ -78,13 +78,13 @@ void Model::finalize(double impact_speed) {
   if (materials.empty()) throw ModelError("the model has no materials");
   pairs_ = PairTable(materials, pair_overrides);
   stability_ = StabilityInfo{};
-  // Distinct body kinds present.
-  std::set<Kind> kinds;
+  // The distinct species present: bodies alike in shape, material and mobility.
+  std::set<Species> species;
   for (const Body& b : bodies) {
     const Shape& s = shapes[b.shape];
     if (s.type == ShapeType::Disc && !options.two_d)
       throw ModelError("shape '" + s.name + "' is a disc, which only a 2D scene can use");
-    Kind k{b.shape, b.material, 0, 0, 1, b.kind != BodyKind::Dynamic};
+    Species k{b.shape, b.material, 0, 0, 1, b.mobility != Mobility::Dynamic};
     if (!k.wall) {
       const double imin = b.inertia.minCoeff();
       const double rho = isRound(s.type) ? s.sweep_radius : s.bounding_radius;
@@ -93,17 +93,18 @@ void Model::finalize(double impact_speed) {
       k.m_n = isRound(s.type) ? b.mass : k.m_t;
     }
     if (s.type == ShapeType::Polyhedron) k.points = s.core.maxFaceVertices();
-    kinds.insert(k);
+    species.insert(k);
   }
   double dtc = 1e300, tc = 1e300;
-  auto firstBody = [&](const Kind& k) -> const Body* {
+  auto firstBody = [&](const Species& k) -> const Body* {
     for (const Body& b : bodies)
-      if (b.shape == k.shape && b.material == k.material && b.kind == BodyKind::Dynamic) return &b;
+      if (b.shape == k.shape && b.material == k.material && b.mobility == Mobility::Dynamic)
+        return &b;
     return nullptr;
   };
-  for (auto i = kinds.begin(); i != kinds.end(); ++i) {
+  for (auto i = species.begin(); i != species.end(); ++i) {
     if (i->wall) continue;
-    for (auto j = kinds.begin(); j != kinds.end(); ++j) {
+    for (auto j = species.begin(); j != species.end(); ++j) {
       if (!j->wall && *j < *i) continue;  // each particle pair once
       const PairParams& p = pairs_.get(i->material, j->material);
       const Shape& si = shapes[i->shape];
@@ -151,7 +152,7 @@ void Model::finalize(double impact_speed) {
   stability_.contact_time = tc;
   stability_.steps_per_contact = tc / options.dt;
   for (const Body& b : bodies)
-    if (b.kind != BodyKind::Dynamic && shapes[b.shape].type == ShapeType::Polyhedron)
+    if (b.mobility != Mobility::Dynamic && shapes[b.shape].type == ShapeType::Polyhedron)
       stability_.thinnest_wall =
           std::min(stability_.thinnest_wall,
                    shapes[b.shape].thin ? 0.0 : 2 * shapes[b.shape].core.inradius());
@@ -173,7 +174,8 @@ void Model::finalize(double impact_speed) {
   }
   for (const Body& b : bodies) {
     const Shape& sh = shapes[b.shape];
-    if (b.kind == BodyKind::Dynamic && sh.type == ShapeType::Polyhedron && sh.sweep_radius == 0) {
+    if (b.mobility == Mobility::Dynamic && sh.type == ShapeType::Polyhedron &&
+        sh.sweep_radius == 0) {
       stability_.warnings.push_back(
           "sharp particles ('" + sh.name +
           "', no rounding): in the small-hopper study (scenes/studies/small_hopper_methods.toml) "
@@ -219,7 +221,7 @@ void Model::deriveStepConstants() {
     else if (s.type == ShapeType::Polyhedron && !s.thin)
       body_size_m_[i] = s.core.inradius() + s.sweep_radius;
     if (s.type == ShapeType::Plane) planes_.push_back(static_cast<int>(i));
-    if (bodies[i].kind == BodyKind::Dynamic)
+    if (bodies[i].mobility == Mobility::Dynamic)
       energy_scale_J_ += bodies[i].mass * options.gravity.norm() * body_size_m_[i];
   }
 }

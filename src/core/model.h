@@ -11,7 +11,9 @@
 
 namespace facet {
 
-enum class BodyKind { Dynamic, Static, Kinematic };
+// How a body moves: integrated from its forces (a particle), never (a fixed wall), or along
+// its prescribed Motion (a moving wall).
+enum class Mobility { Dynamic, Static, Kinematic };
 
 // Prescribed motion of a static or kinematic body (walls). Pose(t) = (R(t) R0, x(t)).
 struct Motion {
@@ -28,7 +30,7 @@ struct Motion {
 struct Body {
   int shape = 0;
   int material = 0;
-  BodyKind kind = BodyKind::Dynamic;
+  Mobility mobility = Mobility::Dynamic;
   double mass = 0;              // (kg); 0 for walls
   Vec3 inertia = Vec3::Zero();  // principal moments in the body frame (kg m^2)
   bool isotropic = false;       // sphere-like inertia: rotation has the closed form

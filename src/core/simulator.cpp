@@ -108,7 +108,7 @@ void Simulator::setAngularVelocity(int i, const Vec3& w) {
 }
 
 void Simulator::activate(int i, const Vec3& x, const Quat& q, const Vec3& v, const Vec3& w) {
-  if (state_.active[i] && model_.bodies[i].kind == BodyKind::Dynamic)
+  if (state_.active[i] && model_.bodies[i].mobility == Mobility::Dynamic)
     state_.energy_added -= bodyEnergy(model_, state_, i);
   state_.active[i] = 1;
   setPose(i, x, q);
@@ -122,7 +122,7 @@ void Simulator::activate(int i, const Vec3& x, const Quat& q, const Vec3& v, con
 void Simulator::deactivate(int i) {
   if (!state_.active[i]) return;
   state_.active[i] = 0;
-  if (model_.bodies[i].kind != BodyKind::Dynamic) return;
+  if (model_.bodies[i].mobility != Mobility::Dynamic) return;
   state_.energy_added -= bodyEnergy(model_, state_, i);
   // Parked 1 m apart, 10 km below: never a broadphase pair with anything.
   state_.x[i] = Vec3(static_cast<double>(i), 0, -1e4);

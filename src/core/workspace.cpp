@@ -13,9 +13,9 @@ std::vector<CollisionBody> collisionBodies(const Model& model) {
   std::vector<CollisionBody> out;
   for (const Body& b : model.bodies)
     out.push_back({b.shape,
-                   b.kind == BodyKind::Dynamic  ? CollisionBody::Dynamic
-                   : b.kind == BodyKind::Static ? CollisionBody::Static
-                                                : CollisionBody::Kinematic,
+                   b.mobility == Mobility::Dynamic  ? CollisionBody::Dynamic
+                   : b.mobility == Mobility::Static ? CollisionBody::Static
+                                                    : CollisionBody::Kinematic,
                    b.x0, b.q0});
   return out;
 }
@@ -43,7 +43,7 @@ const PosedPolyhedron& Workspace::posed(const Model& model, const State& state, 
     const Shape& s = model.shapes[b.shape];
     posePolyhedron(s.core, s.sweep_radius, state.q[i], state.x[i], posed_cache[i]);
     posed_cache[i].thin = s.thin;
-    posed_stamp[i] = b.kind == BodyKind::Static ? kForever : collide_count;
+    posed_stamp[i] = b.mobility == Mobility::Static ? kForever : collide_count;
   }
   return posed_cache[i];
 }

@@ -156,7 +156,8 @@ State readSnapshot(const std::string& path, const Model& model, SnapshotInfo& in
     for (std::size_t i = 0; i < n; ++i) {
       s.q[i].normalize();
       s.inertia_y[i] = inertiaAboutY(model.bodies[i], s.q[i]);
-      if (model.bodies[i].kind == BodyKind::Dynamic) s.w[i] = angularVelocity(model, s, i, s.L[i]);
+      if (model.bodies[i].mobility == Mobility::Dynamic)
+        s.w[i] = angularVelocity(model, s, i, s.L[i]);
     }
     s.forces_current = true;
     s.energy_reference = kineticEnergy(model, s) + potentialEnergy(model, s);

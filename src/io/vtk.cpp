@@ -15,7 +15,7 @@ void writeVtk(const std::string& path, const Model& m, const State& s,
   pts << std::setprecision(9);
   for (size_t i = 0; i < m.bodies.size(); ++i) {
     const Body& b = m.bodies[i];
-    if (b.kind != BodyKind::Dynamic || !s.active[i]) continue;
+    if (b.mobility != Mobility::Dynamic || !s.active[i]) continue;
     const Shape& sh = m.shapes[b.shape];
     const Mat3 R = s.q[i].toRotationMatrix();
     std::vector<Vec3> verts;

@@ -13,7 +13,7 @@ bool fitsWalls(const Simulator& sim, const Shape& s, const Quat& q, const Vec3& 
   const Model& m = sim.model();
   for (size_t w = 0; w < m.bodies.size(); ++w) {
     const Body& wb = m.bodies[w];
-    if (wb.kind == BodyKind::Dynamic || !sim.active(static_cast<int>(w))) continue;
+    if (wb.mobility == Mobility::Dynamic || !sim.active(static_cast<int>(w))) continue;
     const Shape& ws = m.shapes[wb.shape];
     const Vec3& c = sim.state().x[w];
     const Quat& wq = sim.state().q[w];

@@ -38,7 +38,7 @@ void Measurement::begin(const Model& m, const State& st) {
   body_ = built_.particles.empty() ? -1 : built_.particles[0];
   for (size_t i = 0; i < m.bodies.size(); ++i) {
     const Body& b = m.bodies[i];
-    if (b.kind == BodyKind::Dynamic) continue;
+    if (b.mobility == Mobility::Dynamic) continue;
     if (m.shapes[b.shape].type == ShapeType::Plane && wall_ < 0 &&
         (b.q0 * Vec3::UnitZ()).z() > 0.999)
       floor_z_ = b.x0.z(), wall_ = static_cast<int>(i);

@@ -24,9 +24,9 @@ void buildScene(const Scene& sc, BuiltScene& out) {
   for (size_t s = 0; s < sc.particles.size(); ++s) {
     const ParticleSet& p = sc.particles[s];
     Shape shape;
-    if (p.kind == ParticleSet::Sphere) {
+    if (p.form == ParticleSet::Sphere) {
       shape = makeSphere(p.diameter / 2, p.name);
-    } else if (p.kind == ParticleSet::Disc) {
+    } else if (p.form == ParticleSet::Disc) {
       shape = makeDisc(p.diameter / 2, p.thickness, p.name);
     } else {
       LoadedParticle lp;
@@ -81,10 +81,11 @@ void buildScene(const Scene& sc, BuiltScene& out) {
   for (const WallSpec& w : sc.walls) {
     const int mat = m.materialIndex(w.material);
     const Quat q(Eigen::AngleAxisd(w.angle_deg * kPi / 180, w.axis));
-    const BodyKind kind = w.motion.type == Motion::None ? BodyKind::Static : BodyKind::Kinematic;
+    const Mobility mobility =
+        w.motion.type == Motion::None ? Mobility::Static : Mobility::Kinematic;
     auto add = [&](int shape, const Vec3& x, const Quat& r) {
       const int b = m.addWall(shape, mat, x, r, w.motion);
-      m.bodies[b].kind = kind;
+      m.bodies[b].mobility = mobility;
     };
     if (w.type == WallSpec::Plane) {
       add(m.addShape(makePlane(w.name)), w.point, Quat::FromTwoVectors(Vec3::UnitZ(), w.normal));

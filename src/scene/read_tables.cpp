@@ -180,16 +180,16 @@ class TableReader {
       for (const char* k : {"diameter", "volume", "edge", "size_scale"}) sizes += r.has(k);
       if (sizes > 1) r.fail("diameter", "give only one of diameter, volume, edge, size_scale");
       if (shape == "sphere" || shape == "disc") {
-        p.kind = shape == "sphere" ? ParticleSet::Sphere : ParticleSet::Disc;
+        p.form = shape == "sphere" ? ParticleSet::Sphere : ParticleSet::Disc;
         p.diameter = r.required("diameter", "m", Reader::Positive);
-        if (p.kind == ParticleSet::Disc) {
+        if (p.form == ParticleSet::Disc) {
           p.thickness = r.required("thickness", "m", Reader::Positive);
           if (!sc.two_d) r.fail("shape", "a disc needs a 2D scene ([scene] dimension = 2)");
         }
         for (const char* k : {"volume", "edge", "size_scale", "unit_scale", "rounding"})
           if (r.has(k)) r.fail(k, "applies to mesh shapes only");
       } else {
-        p.kind = ParticleSet::Mesh;
+        p.form = ParticleSet::Mesh;
         p.source.file = resolve(sc.dir, shape);
         if (!fs::exists(p.source.file, ec))
           r.fail("shape", "no such file (" + p.source.file +
@@ -381,7 +381,7 @@ class TableReader {
       const std::string color = r.text("color", "kind", {"kind", "speed", "spin"});
       v.color = color == "speed"  ? ColorMode::Speed
                 : color == "spin" ? ColorMode::Spin
-                                  : ColorMode::Kind;
+                                  : ColorMode::Set;
       v.speed_max = r.number("speed_max", 1, "m/s", Reader::Positive);
       v.width = static_cast<int>(r.integer("width", 1280, 16));
       v.height = static_cast<int>(r.integer("height", 720, 16));

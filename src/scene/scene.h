@@ -24,7 +24,7 @@ const char* stageName(StageKind s);  // "fill", "settle", "open", "discharge", "
 bool stageFromName(const std::string& name, StageKind& out);
 
 // How the renderer colours particles: by particle set, by speed (m/s), by spin (rad/s).
-enum class ColorMode { Kind, Speed, Spin };
+enum class ColorMode { Set, Speed, Spin };  // [render] color "kind", "speed", "spin"
 
 // A calibration measurement ([measure]; run/measure.h makes it), the tests the dice study
 // made to obtain its inputs: rebound, slide, rollout, repose.
@@ -38,7 +38,7 @@ struct MeasureSpec {
 
 struct ParticleSet {
   std::string name;
-  enum Kind { Sphere, Disc, Mesh } kind = Sphere;
+  enum Form { Sphere, Disc, Mesh } form = Sphere;
   ShapeSource source;    // Mesh: file (resolved against the scene's folder), scale, size
   double diameter = 0;   // Sphere, Disc (m)
   double thickness = 0;  // Disc (m)
@@ -120,7 +120,7 @@ struct Scene {
     double fps = 0;         // frames per simulated second while running; 0 = no frames
     double movie_fps = 25;  // playback rate of the movie (frames/s): fps / movie_fps = slow-down
     std::string camera = "front";  // front | orifice | perspective
-    ColorMode color = ColorMode::Kind;
+    ColorMode color = ColorMode::Set;
     double speed_max = 1;            // top of the colour bar (m/s for speed, rad/s for spin)
     int width = 1280, height = 720;  // (px)
     bool frames = false;             // also keep each frame as PNG (always when ffmpeg is missing)

@@ -111,7 +111,7 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
     if (!state.active[a] || !state.active[b]) continue;
     const Shape& sa = model.shapes[ba.shape];
     const Shape& sb = model.shapes[bb.shape];
-    if (ba.kind == BodyKind::Dynamic && bb.kind == BodyKind::Dynamic) {
+    if (ba.mobility == Mobility::Dynamic && bb.mobility == Mobility::Dynamic) {
       const double r = sa.bounding_radius + sb.bounding_radius + reach;
       if ((state.x[a] - state.x[b]).squaredNorm() >= r * r) continue;
     }

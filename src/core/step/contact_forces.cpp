@@ -23,7 +23,7 @@ void predictVelocities(const Model& model, const State& state, Workspace& ws) {
   const double dt = opt.dt;
   for (size_t i = 0; i < model.bodies.size(); ++i) {
     const Body& bd = model.bodies[i];
-    if (bd.kind != BodyKind::Dynamic) {
+    if (bd.mobility != Mobility::Dynamic) {
       ws.v_pred[i] = state.v[i];
       ws.w_pred[i] = state.w[i];
       continue;
@@ -51,8 +51,8 @@ void pairForces(const Model& model, State& state, Workspace& ws, const ContactPa
   auto pointVelocity = [&](int i, const Vec3& at) {
     return Vec3(ws.v_pred[i] + ws.w_pred[i].cross(at - state.x[i]));
   };
-  const double inv = (ba.kind == BodyKind::Dynamic ? 1.0 / ba.mass : 0.0) +
-                     (bb.kind == BodyKind::Dynamic ? 1.0 / bb.mass : 0.0);
+  const double inv = (ba.mobility == Mobility::Dynamic ? 1.0 / ba.mass : 0.0) +
+                     (bb.mobility == Mobility::Dynamic ? 1.0 / bb.mass : 0.0);
   const double m_eff = 1.0 / inv;
   const double ra = sa.type == ShapeType::Plane ? 0.0 : sa.sweep_radius;
   const double rb = sb.type == ShapeType::Plane ? 0.0 : sb.sweep_radius;
@@ -180,7 +180,7 @@ void contactForces(const Model& model, State& state, Workspace& ws) {
     state.tau[i].setZero();
     state.f[i] += ws.contact_force[i];
     state.tau[i] += ws.contact_torque[i];
-    if (model.bodies[i].kind == BodyKind::Kinematic) {
+    if (model.bodies[i].mobility == Mobility::Kinematic) {
       // Power the wall puts into the particles: -(force on wall).v_wall - (torque on wall).w_wall.
       state.wall_work +=
           -(ws.contact_force[i].dot(state.v[i]) + ws.contact_torque[i].dot(state.w[i])) * dt;

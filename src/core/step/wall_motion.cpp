@@ -13,7 +13,7 @@ void moveWalls(const Model& model, State& state) {
   const double t = state.time;
   for (size_t i = 0; i < model.bodies.size(); ++i) {
     const Body& b = model.bodies[i];
-    if (b.kind != BodyKind::Kinematic) continue;
+    if (b.mobility != Mobility::Kinematic) continue;
     const Motion& m = b.motion;
     const bool on = t >= m.t_start && t < m.t_end;
     const double tc = std::clamp(t, m.t_start, m.t_end) - m.t_start;
