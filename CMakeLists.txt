@@ -83,7 +83,9 @@ target_compile_options(facet_scene PRIVATE ${FACET_WARNINGS})
 
 # Benchmark fixtures and Bullet's own dynamics (the baseline): outside the core.
 add_library(facet_bench STATIC src/bench/scenarios.cpp src/bench/bullet_dynamics.cpp)
-target_link_libraries(facet_bench PUBLIC facet_core PRIVATE PkgConfig::BULLET)
+target_link_libraries(facet_bench PUBLIC facet_scene PRIVATE PkgConfig::BULLET)
+# The seed materials come from the study's scene files in the source tree.
+target_compile_definitions(facet_bench PRIVATE FACET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(facet_bench PRIVATE ${FACET_WARNINGS})
 
 option(FACET_RENDER "Build the OSMesa renderer (render/) and the facet render command" ON)

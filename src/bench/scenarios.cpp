@@ -4,42 +4,38 @@
 #include <random>
 
 #include "core/simulator.h"
+#include "scene/scene.h"
 
 namespace facet {
 
+namespace {
+
+// The seed materials are those of the study's scene files (scenes/), read once: the
+// benchmarks and tests use the very values the validation scenes run with.
+const Scene& seedScene(bool spheres) {
+  static const Scene dice = loadScene(FACET_SOURCE_DIR "/scenes/slice_hopper_60_dice.toml");
+  static const Scene balls = loadScene(FACET_SOURCE_DIR "/scenes/slice_hopper_60_spheres.toml");
+  return spheres ? balls : dice;
+}
+
+Material materialNamed(const Scene& sc, const std::string& name) {
+  for (const Material& m : sc.materials)
+    if (m.name == name) return m;
+  throw ModelError(sc.path + ": no [[material]] named '" + name + "'");
+}
+
+}  // namespace
+
 Material seedDiceMaterial(DieKind kind) {
-  const DieSpec& d = seedDie(kind);
-  Material m;
-  m.name = d.name;
-  m.density = d.density;
-  m.kn = 5e4;
-  m.kt_over_kn = 1.0;
-  m.restitution = 0.54;
-  m.friction = 0.28;
-  return m;
+  return materialNamed(seedScene(false), seedDie(kind).name);
 }
 
 Material seedSphereMaterial() {
-  Material m;
-  m.name = "gumball";
-  m.density = 1340;
-  m.kn = 5e4;
-  m.kt_over_kn = 1.0;
-  m.restitution = 0.59;
-  m.friction = 0.28;
-  m.rolling = 0.0005;
-  return m;
+  return materialNamed(seedScene(true), "gumball");
 }
 
 Material seedWallMaterial(bool for_spheres) {
-  Material m;
-  m.name = "wall";
-  m.density = 1000;
-  m.kn = 5e4;
-  m.restitution = for_spheres ? 0.59 : 0.54;
-  m.friction = 0.28;
-  m.rolling = for_spheres ? 0.019 : 0.0;
-  return m;
+  return materialNamed(seedScene(for_spheres), "wall");
 }
 
 int addSeedDieShape(Model& m, DieKind kind, double rounding) {
@@ -89,7 +85,7 @@ int buildSphereSlice(Model& m, uint64_t) {
   const int wall = m.addMaterial(seedWallMaterial(true));
   addPlaneBox(m, wall, 0.225, 0.0125);
   const int mat = m.addMaterial(seedSphereMaterial());
-  m.pair_overrides.push_back({"gumball", "wall", -1, -1, 0.019});
+  m.pair_overrides = seedScene(true).pairs;  // the particle-wall rolling friction
   const int shape = m.addShape(makeSphere(0.01, "sphere"));
   int first = -1;
   for (int i = 0; i < 322; ++i) {

@@ -10,8 +10,9 @@ namespace facet {
 
 class Simulator;
 
-// Seed materials (seeds.md, study 1): kn = kt = 5e4 N/m, mu = 0.28; dice e = 0.54,
-// spheres e = 0.59, rolling friction 0.0005 (particle-particle), 0.019 (particle-wall).
+// Seed materials (seeds.md, study 1) as the validation scenes give them
+// (scenes/slice_hopper_60_{dice,spheres}.toml: kn = kt = 5e4 N/m, mu = 0.28; dice e = 0.54,
+// spheres e = 0.59, rolling friction 0.0005 particle-particle, 0.019 particle-wall).
 Material seedDiceMaterial(DieKind kind);
 Material seedSphereMaterial();
 Material seedWallMaterial(bool for_spheres);
