@@ -325,7 +325,8 @@ int benchBaseline(int argc, char** argv) {
       bd.step(dt);
       ++steps;
       bd.read(st);
-      if (meas.observe(b.model, st)) break;
+      meas.observe(b.model, st);
+      if (meas.answered()) break;
     }
     row("Bullet impulse solver", dt, steps, meas.finish(b.model, st));
   }

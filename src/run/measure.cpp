@@ -52,10 +52,10 @@ void Measurement::begin(const Model& m, const State& st) {
     start_tilt_ = std::acos(std::clamp((m.bodies[wall_].q0 * Vec3::UnitZ()).z(), -1.0, 1.0));
 }
 
-bool Measurement::observe(const Model& model, const State& st) {
-  if (!active() || out_.done) return out_.done;
+void Measurement::observe(const Model& model, const State& st) {
+  if (!active() || out_.done) return;
   if (!begun_) begin(model, st);
-  if (body_ < 0 || wall_ < 0) return false;
+  if (body_ < 0 || wall_ < 0) return;
   const Vec3& x = st.x[body_];
   const Vec3& v = st.v[body_];
   if (spec_.type == "rebound") {
@@ -77,7 +77,7 @@ bool Measurement::observe(const Model& model, const State& st) {
   } else if (spec_.type == "slide") {
     const Body& w = model.bodies[wall_];
     const double t = st.time;
-    if (t < w.motion.t_start) return false;
+    if (t < w.motion.t_start) return;
     // Position in the tilting plane's frame; its in-plane change from the start of tilting.
     const Vec3 p = st.q[wall_].conjugate() * (x - st.x[wall_]);
     if (!have_ref_) {
@@ -116,7 +116,6 @@ bool Measurement::observe(const Model& model, const State& st) {
       out_.done = true;
     }
   }
-  return out_.done;
 }
 
 MeasureResult Measurement::finish(const Model& m, const State& st) {

@@ -8,12 +8,10 @@
 #pragma once
 #include <string>
 
+#include "run/observer.h"
 #include "scene/scene.h"
 
 namespace facet {
-
-class Model;
-struct State;
 
 struct MeasureResult {
   bool done = false;
@@ -24,11 +22,13 @@ struct MeasureResult {
   std::string detail;     // how it was measured, with the raw numbers
 };
 
-class Measurement {
+// An observer of every step until it has its answer.
+class Measurement : public RunObserver {
  public:
   Measurement(const MeasureSpec& spec, const Scene& scene, const BuiltScene& built);
-  // Called after every step; true once the measurement has its answer (the stage may end).
-  bool observe(const Model& model, const State& state);
+  void observe(const Model& model, const State& state) override;
+  // Whether it has its answer (the run stage may end).
+  bool answered() const { return out_.done; }
   // Called at the end of the run (the repose heaps are measured here).
   MeasureResult finish(const Model& model, const State& state);
   bool active() const { return !spec_.type.empty(); }

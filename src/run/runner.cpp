@@ -11,12 +11,12 @@
 #include "core/simulator.h"
 #include "io/files.h"
 #include "io/snapshot.h"
-#include "run/summary.h"
 #include "io/text.h"
 #include "io/vtk.h"
 #include "run/discharge_counter.h"
 #include "run/fill.h"
 #include "run/settle.h"
+#include "run/summary.h"
 
 namespace facet {
 namespace {
@@ -65,6 +65,7 @@ class Runner {
     r_.dt = b.model.options.dt;
     r_.particles = static_cast<int>(b.particles.size());
     sim_.setProfiling(false);
+    if (measure_.active()) observers_.push_back({&measure_, 0, false});
     for (RunObserver* obs : o.observers) observers_.push_back({obs, 0, true});
     if (sc.output.snapshot_interval > 0 && !o.out_dir.empty())
       observers_.push_back({&snapshots_, 0, false});
@@ -226,11 +227,10 @@ class Runner {
     return first;
   }
 
-  // After every step: the measurement, the observers that are due, Ctrl-C.
+  // After every step: the observers that are due (the measurement first), Ctrl-C.
   void afterStep() {
     ++r_.steps;
     const State& st = sim_.state();
-    measure_.observe(sim_.model(), st);
     for (Scheduled& s : observers_) {
       if (st.time < s.next - 0.5 * r_.dt) continue;
       const auto w0 = Clock::now();
@@ -381,7 +381,7 @@ class Runner {
   void plainRun() {
     while (sim_.state().time - stage_t0_ < sc_.run.duration - 0.5 * r_.dt) {
       step();
-      if (measure_.active() && measure_.observe(sim_.model(), sim_.state())) break;
+      if (measure_.answered()) break;
       progress("running", sc_.run.duration);
     }
   }
