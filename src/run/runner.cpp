@@ -52,6 +52,42 @@ class SnapshotWriter : public RunObserver {
   int count_ = 0;
 };
 
+// A progress line every few wall seconds: simulated time, speed, the stage's own detail
+// (asked for only when a line is due) and the time left.
+class ProgressLines : public RunObserver {
+ public:
+  ProgressLines(double every, std::function<void(const std::string&)> say)
+      : every_(every), say_(std::move(say)), start_(Clock::now()), last_(start_) {}
+  // The stage now running: its name, start (s), time limit (s) and detail line.
+  void stage(const std::string& name, double t0, double limit,
+             std::function<std::string()> detail) {
+    name_ = name, t0_ = t0, limit_ = limit, detail_ = std::move(detail);
+  }
+  void observe(const Model& model, const State& st) override {
+    const auto now = Clock::now();
+    const double dwall = std::chrono::duration<double>(now - last_).count();
+    if (dwall < every_ || !detail_) return;
+    const double dsim = st.time - sim_at_last_;
+    last_ = now;
+    sim_at_last_ = st.time;
+    const double rate = dsim / dwall;  // simulated s per wall s
+    std::ostringstream s;
+    s << "[" << name_ << "] t = " << fmt("%.4f", st.time) << " s, "
+      << fmt("%.0f", dsim / model.options.dt / dwall) << " steps/s, " << detail_() << ", at most "
+      << fmt("%.0f", rate > 0 ? std::max(0.0, limit_ - (st.time - t0_)) / rate : 0)
+      << " s left in this stage (" << fmt("%.0f", since(start_)) << " s so far)";
+    say_(s.str());
+  }
+
+ private:
+  double every_;
+  std::function<void(const std::string&)> say_;
+  Clock::time_point start_, last_;
+  double sim_at_last_ = 0, t0_ = 0, limit_ = 0;
+  std::string name_;
+  std::function<std::string()> detail_;
+};
+
 class Runner {
  public:
   Runner(const Scene& sc, BuiltScene& b, const RunOptions& o)
@@ -61,7 +97,8 @@ class Runner {
         sim_(b.model),
         rng_(sc.seed * 7919 + 17),
         measure_(sc.measure, sc, b),
-        snapshots_(sc, b, o.out_dir, [this] { return snapshotInfo(); }) {
+        snapshots_(sc, b, o.out_dir, [this] { return snapshotInfo(); }),
+        progress_(o.progress_every, [this](const std::string& line) { say(line); }) {
     r_.dt = b.model.options.dt;
     r_.particles = static_cast<int>(b.particles.size());
     sim_.setProfiling(false);
@@ -69,10 +106,11 @@ class Runner {
     for (RunObserver* obs : o.observers) observers_.push_back({obs, 0, true});
     if (sc.output.snapshot_interval > 0 && !o.out_dir.empty())
       observers_.push_back({&snapshots_, 0, false});
+    observers_.push_back({&progress_, 0, false});
   }
 
   RunResult run() {
-    start_ = last_progress_ = Clock::now();
+    start_ = Clock::now();
     say(describeScene(sc_, b_));
     size_t first = 0;
     try {
@@ -246,28 +284,13 @@ class Runner {
     afterStep();
   }
 
-  // A progress line every few wall seconds: simulated time, speed and time left.
-  void progress(const std::string& detail, double stage_limit) {
-    const auto now = Clock::now();
-    const double dwall = std::chrono::duration<double>(now - last_progress_).count();
-    if (dwall < opt_.progress_every) return;
-    const double dsim = sim_.state().time - progress_sim_;
-    last_progress_ = now;
-    progress_sim_ = sim_.state().time;
-    const double elapsed = sim_.state().time - stage_t0_;
-    const double rate = dsim / dwall;  // simulated s per wall s
-    std::ostringstream s;
-    s << "[" << r_.stage << "] t = " << fmt("%.4f", sim_.state().time) << " s, "
-      << fmt("%.0f", dsim / r_.dt / dwall) << " steps/s, " << detail << ", at most "
-      << fmt("%.0f", rate > 0 ? std::max(0.0, stage_limit - elapsed) / rate : 0)
-      << " s left in this stage (" << fmt("%.0f", since(start_)) << " s so far)";
-    say(s.str());
-  }
-
   void fill() {
     const Region reg = fillRegion(sc_, b_);
     const size_t total = pending_.size();
     size_t done = 0;
+    progress_.stage(r_.stage, stage_t0_, total / sc_.fill.rate, [&] {
+      return std::to_string(done) + " of " + std::to_string(total) + " particles in";
+    });
     while (done < total) {
       const double elapsed = sim_.state().time - stage_t0_;
       const size_t due = std::min(total, static_cast<size_t>(sc_.fill.rate * elapsed) + 1);
@@ -278,8 +301,6 @@ class Runner {
                          fmt("%.3g", sc_.fill.max_time) +
                          " s ([fill] max_time); enlarge the region or lower the rate");
       step();
-      progress(std::to_string(done) + " of " + std::to_string(total) + " particles in",
-               total / sc_.fill.rate);
     }
     pending_.clear();
     r_.fill_end = sim_.state().time;
@@ -292,11 +313,14 @@ class Runner {
     c.ke_per_particle = sc_.settle.ke_per_particle;
     c.min_time = sc_.settle.min_time;
     c.max_time = sc_.settle.max_time;
-    const SettleResult s = settle(sim_, b_.particles, c, [&](double ke) {
+    double ke = 0;  // the last measured energy per particle (J)
+    progress_.stage(r_.stage, stage_t0_, c.max_time, [&] {
+      return "kinetic energy " + fmt("%.3g", ke) + " J per particle (target " +
+             fmt("%.3g", c.ke_per_particle) + ")";
+    });
+    const SettleResult s = settle(sim_, b_.particles, c, [&](double measured) {
+      ke = measured;
       afterStep();
-      progress("kinetic energy " + fmt("%.3g", ke) + " J per particle (target " +
-                   fmt("%.3g", c.ke_per_particle) + ")",
-               c.max_time);
     });
     r_.settled = s.at_rest;
     r_.settle_end = sim_.state().time;
@@ -321,9 +345,9 @@ class Runner {
   }
 
   void open() {
+    progress_.stage(r_.stage, stage_t0_, sc_.open.delay, [] { return "waiting to open"; });
     while (sim_.state().time - stage_t0_ < sc_.open.delay - 0.5 * r_.dt) {
       step();
-      progress("waiting to open", sc_.open.delay);
     }
     if (b_.gate >= 0) sim_.deactivate(b_.gate);
     r_.open_time = sim_.state().time;
@@ -337,6 +361,10 @@ class Runner {
                            r_.discharged_mass);
     const auto active = [&](int i) { return sim_.active(i); };
     const auto remove = [&](int i) { sim_.deactivate(i); };
+    progress_.stage(r_.stage, stage_t0_, sc_.discharge.max_time, [&] {
+      return std::to_string(r_.discharged) + " of " + std::to_string(r_.particles) + " out (" +
+             fmt("%.1f", 100 * r_.discharged_mass / b_.total_mass) + " % of the mass)";
+    });
     while (true) {
       const DischargeCounter::Verdict v =
           count.update(sim_.state().time, sim_.state().x, active, remove);
@@ -369,9 +397,6 @@ class Runner {
         break;
       }
       step();
-      progress(std::to_string(r_.discharged) + " of " + std::to_string(r_.particles) + " out (" +
-                   fmt("%.1f", 100 * r_.discharged_mass / b_.total_mass) + " % of the mass)",
-               sc_.discharge.max_time);
     }
     count.sample(sim_.state().time);
     r_.curve = count.curve();
@@ -379,10 +404,10 @@ class Runner {
 
   // Runs for [run] duration, or until the scene's measurement has its answer.
   void plainRun() {
+    progress_.stage(r_.stage, stage_t0_, sc_.run.duration, [] { return "running"; });
     while (sim_.state().time - stage_t0_ < sc_.run.duration - 0.5 * r_.dt) {
       step();
       if (measure_.answered()) break;
-      progress("running", sc_.run.duration);
     }
   }
 
@@ -412,12 +437,13 @@ class Runner {
   RunResult r_;
   std::mt19937_64 rng_;
   std::string log_;
-  Clock::time_point start_, last_progress_;
-  double progress_sim_ = 0, stage_t0_ = 0;
+  Clock::time_point start_;
+  double stage_t0_ = 0;
   std::vector<int> pending_;
   SnapshotInfo info_;
   Measurement measure_;
   SnapshotWriter snapshots_;
+  ProgressLines progress_;
   std::vector<Scheduled> observers_;
 };
 
