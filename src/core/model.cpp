@@ -72,9 +72,6 @@ struct Species {
 }  // namespace
 
 void Model::finalize(double impact_speed) {
-  if (!(options.dt > 0) || !std::isfinite(options.dt))
-    throw ModelError("time step dt = " + std::to_string(options.dt) +
-                     " s is invalid; expected > 0");
   if (materials.empty()) throw ModelError("the model has no materials");
   pairs_ = PairTable(materials, pair_overrides);
   stability_ = StabilityInfo{};
@@ -150,6 +147,15 @@ void Model::finalize(double impact_speed) {
   }
   stability_.dt_critical = dtc;
   stability_.contact_time = tc;
+  if (options.auto_dt_steps_per_contact > 0) {
+    const double dt = std::min(tc / options.auto_dt_steps_per_contact, 0.5 * dtc);
+    // Two significant digits, rounded down: a readable step.
+    const double p = std::pow(10.0, std::floor(std::log10(dt)) - 1);
+    options.dt = std::floor(dt / p) * p;
+  }
+  if (!(options.dt > 0) || !std::isfinite(options.dt))
+    throw ModelError("time step dt = " + std::to_string(options.dt) +
+                     " s is invalid; expected > 0");
   stability_.steps_per_contact = tc / options.dt;
   for (const Body& b : bodies)
     if (b.mobility != Mobility::Dynamic && shapes[b.shape].type == ShapeType::Polyhedron)

@@ -52,7 +52,10 @@ enum class FrictionMode {
 };
 
 struct Options {
-  double dt = 1e-5;                  // time step (s)
+  double dt = 1e-5;  // time step (s)
+  // > 0: finalize() chooses dt itself, the shortest contact time / this many steps, at most
+  // half the critical step, to two significant digits rounded down (the scenes' dt = "auto").
+  double auto_dt_steps_per_contact = 0;
   Vec3 gravity = Vec3(0, 0, -9.81);  // (m/s^2)
   bool two_d = false;                // 2D: translate in x-z, rotate about y only
   PatchLaw patch_law = PatchLaw::PerPoint;
@@ -100,8 +103,9 @@ class Model {
   int addWall(int shape, int material, const Vec3& x, const Quat& q = Quat::Identity(),
               const Motion& motion = {});
 
-  // Builds the pair table, checks ranges and computes the stability numbers. Throws
-  // ModelError if dt exceeds the stability limit; adds a warning below 20 steps per contact.
+  // Builds the pair table, checks ranges, computes the stability numbers and (with
+  // options.auto_dt_steps_per_contact) chooses dt. Throws ModelError if dt exceeds the
+  // stability limit; adds a warning below 20 steps per contact.
   void finalize(double impact_speed = 1.0);
   const PairTable& pairs() const { return pairs_; }
   const StabilityInfo& stability() const { return stability_; }

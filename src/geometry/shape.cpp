@@ -1,8 +1,18 @@
 #include "geometry/shape.h"
 
+#include <algorithm>
+
 #include "geometry/mass_properties.h"
 
 namespace facet {
+
+double extentAlong(const Shape& s, const Quat& q, const Vec3& n) {
+  if (s.type != ShapeType::Polyhedron) return s.sweep_radius;
+  const Vec3 local = q.conjugate() * n;
+  double h = -1e300;
+  for (const Vec3& v : s.core.verts()) h = std::max(h, v.dot(local));
+  return h + s.sweep_radius;
+}
 
 Shape makeSphere(double radius, const std::string& name) {
   if (!(radius > 0)) throw ModelError("sphere '" + name + "': radius must be > 0 m");

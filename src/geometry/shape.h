@@ -34,6 +34,10 @@ struct Shape {
   bool thin = false;  // a flat polygon (triangle-mesh wall piece); both sides solid
 };
 
+// How far shape `s`, rotated by q, reaches from its centre along the unit direction n (m):
+// the support function of its core plus the sweep radius (a plane's is 0).
+double extentAlong(const Shape& s, const Quat& q, const Vec3& n);
+
 // Shapes in their body frame. Sphere and rounded/sharp polyhedra are centred on their
 // centre of mass with principal axes; polyhedra passed here are re-centred and rotated.
 Shape makeSphere(double radius, const std::string& name = "sphere");

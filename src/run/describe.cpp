@@ -135,8 +135,8 @@ void checkFit(const Scene& sc, const BuiltScene& b) {
     double thinnest = 1e300;
     for (int t = 0; t < 4000 && thinnest >= sc.hopper.gap; ++t) {
       const Quat q = randomOrientation(rng, false);
-      thinnest = std::min(
-          thinnest, supportExtent(sh, q, Vec3::UnitY()) + supportExtent(sh, q, -Vec3::UnitY()));
+      thinnest = std::min(thinnest,
+                          extentAlong(sh, q, Vec3::UnitY()) + extentAlong(sh, q, -Vec3::UnitY()));
     }
     if (thinnest >= sc.hopper.gap)
       throw SceneError(

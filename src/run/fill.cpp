@@ -19,7 +19,7 @@ bool fitsWalls(const Simulator& sim, const Shape& s, const Quat& q, const Vec3& 
     const Quat& wq = sim.state().q[w];
     if (ws.type == ShapeType::Plane) {
       const Vec3 n = wq * Vec3::UnitZ();
-      if (n.dot(x - c) - supportExtent(s, q, -n) < 1e-4) return false;
+      if (n.dot(x - c) - extentAlong(s, q, -n) < 1e-4) return false;
     } else if (ws.type == ShapeType::Polyhedron) {
       const Vec3 local = wq.conjugate() * (x - c);
       double dist = -1e300;
@@ -32,14 +32,6 @@ bool fitsWalls(const Simulator& sim, const Shape& s, const Quat& q, const Vec3& 
 }
 
 }  // namespace
-
-double supportExtent(const Shape& s, const Quat& q, const Vec3& n) {
-  if (s.type != ShapeType::Polyhedron) return s.sweep_radius;
-  const Vec3 local = q.conjugate() * n;
-  double h = -1e300;
-  for (const Vec3& v : s.core.verts()) h = std::max(h, v.dot(local));
-  return h + s.sweep_radius;
-}
 
 Quat randomOrientation(std::mt19937_64& rng, bool two_d) {
   if (two_d) {

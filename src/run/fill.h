@@ -16,8 +16,6 @@ struct Region {
 Region fillRegion(const Scene& scene, const BuiltScene& built);
 // Uniform over rotations (3D), or about y (2D).
 Quat randomOrientation(std::mt19937_64& rng, bool two_d);
-// Extent of shape `s` rotated by q along the unit direction n, from its centre (m).
-double supportExtent(const Shape& s, const Quat& q, const Vec3& n);
 // Up to 20 random poses of `body` in `region`; the first that overlaps no active particle
 // (bounding spheres) and no wall puts it into the simulation. False if none fit.
 bool tryInsert(Simulator& sim, const Scene& scene, const BuiltScene& built, int body,

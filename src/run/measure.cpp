@@ -11,19 +11,6 @@
 #include "scene/scene.h"
 
 namespace facet {
-namespace {
-
-// Height of the centre above a surface it rests on, for the shape rotated by q (m).
-double restHeight(const Shape& s, const Quat& q) {
-  if (s.type != ShapeType::Polyhedron) return s.sweep_radius;
-  const Vec3 down = q.conjugate() * Vec3(0, 0, -1);
-  double h = -1e300;
-  for (const Vec3& v : s.core.verts()) h = std::max(h, v.dot(down));
-  return h + s.sweep_radius;
-}
-
-}  // namespace
-
 Measurement::Measurement(const MeasureSpec& spec, const Scene& scene, const BuiltScene& built)
     : spec_(spec), scene_(scene), built_(built) {
   out_.expected = spec.expected;
@@ -46,7 +33,7 @@ void Measurement::begin(const Model& m, const State& st) {
   }
   if (body_ < 0) return;
   const Shape& s = m.shapes[m.bodies[body_].shape];
-  rest_ = restHeight(s, st.q[body_]);
+  rest_ = extentAlong(s, st.q[body_], Vec3(0, 0, -1));  // centre above its lowest point
   z0_ = st.x[body_].z();
   if (spec_.type == "slide" && wall_ >= 0)
     start_tilt_ = std::acos(std::clamp((m.bodies[wall_].q0 * Vec3::UnitZ()).z(), -1.0, 1.0));

@@ -112,17 +112,8 @@ void buildScene(const Scene& sc, BuiltScene& out) {
 
   // The time step.
   try {
-    if (sc.dt_auto) {
-      m.options.dt = 1e-12;
-      m.finalize();
-      const double dt = std::min(m.stability().contact_time / sc.steps_per_contact,
-                                 0.5 * m.stability().dt_critical);
-      // Two significant digits, rounded down: a readable step.
-      const double p = std::pow(10.0, std::floor(std::log10(dt)) - 1);
-      m.options.dt = std::floor(dt / p) * p;
-    } else {
-      m.options.dt = sc.dt;
-    }
+    m.options.dt = sc.dt;
+    m.options.auto_dt_steps_per_contact = sc.dt_auto ? sc.steps_per_contact : 0;
     m.finalize();
   } catch (const ModelError& e) {
     const std::string what = e.what();
