@@ -144,8 +144,8 @@ TEST_CASE("shape library: dice files load with the study's volumes within 0.5 %"
       const std::string file = kShapes + "/" + d.name + (rounded ? "_rounded.obj" : ".obj");
       INFO(file);
       const LoadedParticle p = loadParticle(fromFile(file));
-      CHECK(p.from_core_file == rounded);
-      CHECK(p.warnings.empty());
+      CHECK(p.mesh.declares_core == rounded);
+      CHECK(p.mesh.warnings.empty());
       CHECK(p.form.rounding == (rounded ? kSeedEdgeRadius : 0.0));
       const Shape s = makePolyhedron(p.form.core, p.form.rounding, d.name);
       CHECK_THAT(s.volume, WithinRel(d.volume, 0.005));

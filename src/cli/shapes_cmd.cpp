@@ -93,13 +93,13 @@ int info(int argc, char** argv) {
     const LoadedParticle p = loadParticle(src);
     s = makePolyhedron(p.form.core, p.form.rounding, src.file);
     std::printf("shape: %s%s\n", src.file.c_str(),
-                p.from_core_file ? " (core of a rounded shape)" : "");
+                p.mesh.declares_core ? " (core of a rounded shape)" : "");
     std::printf(
         "  mesh: %d vertices read, %d after welding, %d triangles; volume %.6g m^3, "
         "hull %.6g m^3 (file units x %g)\n",
-        p.file_vertices, p.welded_vertices, p.triangles, p.mesh_volume, p.hull_volume,
-        src.unit_scale);
-    for (const std::string& w : p.warnings) std::printf("  warning: %s\n", w.c_str());
+        p.mesh.file_vertices, p.mesh.welded_vertices, p.mesh.triangles, p.mesh.mesh_volume,
+        p.mesh.hull_volume, src.unit_scale);
+    for (const std::string& w : p.mesh.warnings) std::printf("  warning: %s\n", w.c_str());
     int kinds[9] = {0};
     for (const PolyFace& f : s.core.faces()) ++kinds[std::min<std::size_t>(f.verts.size(), 8)];
     std::printf("  core: %zu vertices, %zu edges, %zu faces (", s.core.verts().size(),

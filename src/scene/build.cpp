@@ -35,7 +35,7 @@ void buildScene(const Scene& sc, BuiltScene& out) {
       } catch (const std::exception& e) {
         throw SceneError(sc.path + ": [[particles]] '" + p.name + "': " + e.what());
       }
-      for (const std::string& w : lp.warnings) out.notes.push_back(p.source.file + ": " + w);
+      for (const std::string& w : lp.mesh.warnings) out.notes.push_back(p.source.file + ": " + w);
       shape = makePolyhedron(lp.form.core, lp.form.rounding, p.name);
     }
     maxBound = std::max(maxBound, shape.bounding_radius);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "geometry/polyhedron.h"
+#include "shapes/mesh_io.h"
 
 namespace facet {
 
@@ -45,12 +46,11 @@ struct ShapeSource {
   SizeSpec size;
 };
 
+// A particle as loaded: its sized form, and the file as read (vertex counts, volumes of the
+// mesh and its hull after the unit scale, warnings).
 struct LoadedParticle {
   ParticleForm form;
-  bool from_core_file = false;
-  double mesh_volume = 0, hull_volume = 0;  // of the file's mesh, after unit scale (m^3)
-  int file_vertices = 0, welded_vertices = 0, triangles = 0;
-  std::vector<std::string> warnings;
+  MeshShape mesh;
 };
 
 // Loads and sizes. Errors (MeshError, std::invalid_argument) name the file.
@@ -67,8 +67,7 @@ ConvexPolyhedron polygonPrism(int n, double circumradius, double thickness);
 struct LibraryShape {
   std::string file;  // e.g. "d10_rounded.obj"
   std::string description;
-  ConvexPolyhedron core;
-  double rounding = 0;       // (m)
+  ParticleForm form;         // the core the file holds, and the rounding it declares
   double target_volume = 0;  // the study's volume (m^3); 0 when the study gives none
 };
 std::vector<LibraryShape> shapeLibrary();
