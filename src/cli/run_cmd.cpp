@@ -62,24 +62,35 @@ Args parse(int argc, char** argv, bool run) {
   return a;
 }
 
+// The command line's scene, read with its overrides, built and checked to fit.
+struct Checked {
+  Scene scene;
+  BuiltScene built;
+};
+std::unique_ptr<Checked> loadChecked(const Args& a) {
+  auto c = std::make_unique<Checked>();
+  c->scene = loadScene(a.scene, a.sets);
+  buildScene(c->scene, c->built);
+  checkFit(c->scene, c->built);
+  return c;
+}
+
 }  // namespace
 
 int check(int argc, char** argv) {
   const Args a = parse(argc, argv, false);
-  const Scene sc = loadScene(a.scene, a.sets);
-  BuiltScene b;
-  buildScene(sc, b);
-  checkFit(sc, b);
+  const auto c = loadChecked(a);
+  const Scene& sc = c->scene;
+  const BuiltScene& b = c->built;
   std::cout << describeScene(sc, b) << "check: " << a.scene << " is valid\n";
   return 0;
 }
 
 int run(int argc, char** argv) {
   const Args a = parse(argc, argv, true);
-  const Scene sc = loadScene(a.scene, a.sets);
-  BuiltScene b;
-  buildScene(sc, b);
-  checkFit(sc, b);
+  const auto c = loadChecked(a);
+  const Scene& sc = c->scene;
+  BuiltScene& b = c->built;
   RunOptions o;
   o.out_dir = a.out.empty() ? "out/" + sc.name : a.out;
   o.from = a.from;

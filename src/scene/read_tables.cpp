@@ -28,6 +28,18 @@ class TableReader {
   }
 
  private:
+  // Reads the table `name` of the root, if there, with `read`: only `keys` are allowed, and
+  // every key present must be read.
+  template <class Read>
+  void table(const char* name, std::initializer_list<const char*> keys, Read read) {
+    const toml::table* t = subTable(root, name, f);
+    if (!t) return;
+    Reader r(*t, name, f);
+    r.known(keys);
+    read(r);
+    r.done();
+  }
+
   // [scene]: name, seed, dimension, time step, gravity, stages
   void sceneTable() {
     if (const toml::table* t = subTable(root, "scene", f)) {
@@ -310,115 +322,94 @@ class TableReader {
 
   // [fill], [settle], [open], [discharge], [run], [output]
   void stageTables() {
-    if (const toml::table* t = subTable(root, "fill", f)) {
-      Reader r(*t, "fill", f);
-      r.known({"region_min", "region_max", "rate", "max_time", "speed", "order"});
-      sc.fill.random_order = r.text("order", "random", {"random", "sets"}) == "random";
-      sc.fill.region_given = r.has("region_min") || r.has("region_max");
-      if (sc.fill.region_given) {
-        if (!r.has("region_min") || !r.has("region_max"))
-          r.fail(r.has("region_min") ? "region_max" : "region_min",
-                 "give both region_min and region_max (m)");
-        sc.fill.lo = r.vec3("region_min", Vec3::Zero(), "m");
-        sc.fill.hi = r.vec3("region_max", Vec3::Zero(), "m");
-        for (int k = 0; k < 3; ++k)
-          if (sc.fill.hi[k] < sc.fill.lo[k])
-            r.fail("region_max", "expected region_max >= region_min in x, y and z");
-      }
-      sc.fill.rate = r.number("rate", 500, "particles/s", Reader::Positive);
-      sc.fill.max_time = r.number("max_time", 5, "s", Reader::Positive);
-      sc.fill.speed = r.number("speed", 0, "m/s", Reader::NonNegative);
-      r.done();
-    }
-    if (const toml::table* t = subTable(root, "settle", f)) {
-      Reader r(*t, "settle", f);
-      r.known({"ke_per_particle", "max_time", "min_time"});
+    table("fill", {"region_min", "region_max", "rate", "max_time", "speed", "order"},
+          [&](Reader& r) {
+            sc.fill.random_order = r.text("order", "random", {"random", "sets"}) == "random";
+            sc.fill.region_given = r.has("region_min") || r.has("region_max");
+            if (sc.fill.region_given) {
+              if (!r.has("region_min") || !r.has("region_max"))
+                r.fail(r.has("region_min") ? "region_max" : "region_min",
+                       "give both region_min and region_max (m)");
+              sc.fill.lo = r.vec3("region_min", Vec3::Zero(), "m");
+              sc.fill.hi = r.vec3("region_max", Vec3::Zero(), "m");
+              for (int k = 0; k < 3; ++k)
+                if (sc.fill.hi[k] < sc.fill.lo[k])
+                  r.fail("region_max", "expected region_max >= region_min in x, y and z");
+            }
+            sc.fill.rate = r.number("rate", 500, "particles/s", Reader::Positive);
+            sc.fill.max_time = r.number("max_time", 5, "s", Reader::Positive);
+            sc.fill.speed = r.number("speed", 0, "m/s", Reader::NonNegative);
+          });
+    table("settle", {"ke_per_particle", "max_time", "min_time"}, [&](Reader& r) {
       sc.settle.ke_per_particle = r.number("ke_per_particle", 1e-6, "J", Reader::Positive);
       sc.settle.max_time = r.number("max_time", 3, "s", Reader::Positive);
       sc.settle.min_time = r.number("min_time", 0.05, "s", Reader::NonNegative);
-      r.done();
-    }
-    if (const toml::table* t = subTable(root, "open", f)) {
-      Reader r(*t, "open", f);
-      r.known({"delay"});
-      sc.open.delay = r.number("delay", 0, "s", Reader::NonNegative);
-      r.done();
-    }
-    if (const toml::table* t = subTable(root, "discharge", f)) {
-      Reader r(*t, "discharge", f);
-      r.known({"max_time", "blocked_after", "exit_depth"});
+    });
+    table("open", {"delay"},
+          [&](Reader& r) { sc.open.delay = r.number("delay", 0, "s", Reader::NonNegative); });
+    table("discharge", {"max_time", "blocked_after", "exit_depth"}, [&](Reader& r) {
       sc.discharge.max_time = r.number("max_time", 10, "s", Reader::Positive);
       sc.discharge.blocked_after = r.number("blocked_after", 1, "s", Reader::Positive);
       sc.discharge.exit_depth = r.number("exit_depth", 0.05, "m", Reader::Positive);
-      r.done();
-    }
-    if (const toml::table* t = subTable(root, "run", f)) {
-      Reader r(*t, "run", f);
-      r.known({"duration"});
-      sc.run.duration = r.number("duration", 1, "s", Reader::Positive);
-      r.done();
-    }
-    if (const toml::table* t = subTable(root, "output", f)) {
-      Reader r(*t, "output", f);
-      r.known({"snapshot_interval", "vtk", "curve_interval"});
+    });
+    table("run", {"duration"},
+          [&](Reader& r) { sc.run.duration = r.number("duration", 1, "s", Reader::Positive); });
+    table("output", {"snapshot_interval", "vtk", "curve_interval"}, [&](Reader& r) {
       sc.output.snapshot_interval = r.number("snapshot_interval", 0, "s", Reader::NonNegative);
       sc.output.vtk = r.flag("vtk", true);
       sc.output.curve_interval = r.number("curve_interval", 0.01, "s", Reader::Positive);
-      r.done();
-    }
+    });
   }
 
   // [render]: frames and movies while running
   void render() {
-    if (const toml::table* t = subTable(root, "render", f)) {
-      Reader r(*t, "render", f);
-      r.known({"fps", "movie_fps", "camera", "color", "speed_max", "width", "height", "frames",
-               "distance", "fov", "eye", "target", "half_height"});
-      Scene::Render& v = sc.render;
-      v.fps = r.number("fps", 0, "frames per simulated second", Reader::NonNegative);
-      v.movie_fps = r.number("movie_fps", 25, "frames/s", Reader::Positive);
-      v.camera = r.text("camera", "front", {"front", "orifice", "perspective"});
-      const std::string color = r.text("color", "kind", {"kind", "speed", "spin"});
-      v.color = color == "speed"  ? ColorMode::Speed
-                : color == "spin" ? ColorMode::Spin
-                                  : ColorMode::Set;
-      v.speed_max = r.number("speed_max", 1, "m/s", Reader::Positive);
-      v.width = static_cast<int>(r.integer("width", 1280, 16));
-      v.height = static_cast<int>(r.integer("height", 720, 16));
-      if (v.width % 2 || v.height % 2 || v.width > 8192 || v.height > 8192)
-        r.fail(v.width % 2 || v.width > 8192 ? "width" : "height",
-               "expected an even size from 16 to 8192 px (the movie's H.264 needs even sizes)");
-      v.frames = r.flag("frames", false);
-      v.distance = r.number("distance", 1.5, "m", Reader::Positive);
-      v.fov = r.number("fov", 30, "deg", Reader::Positive);
-      v.custom_view = r.has("eye") || r.has("target");
-      if (v.custom_view && !(r.has("eye") && r.has("target")))
-        r.fail(r.has("eye") ? "target" : "eye", "give both eye and target (m)");
-      v.eye = r.vec3("eye", Vec3::Zero(), "m");
-      v.target = r.vec3("target", Vec3::Zero(), "m");
-      if (v.custom_view && (v.eye - v.target).norm() <= 0)
-        r.fail("eye", "expected an eye away from the target");
-      v.half_height = r.number("half_height", 0, "m", Reader::NonNegative);
-      r.done();
-    }
+    table("render",
+          {"fps", "movie_fps", "camera", "color", "speed_max", "width", "height", "frames",
+           "distance", "fov", "eye", "target", "half_height"},
+          [&](Reader& r) {
+            Scene::Render& v = sc.render;
+            v.fps = r.number("fps", 0, "frames per simulated second", Reader::NonNegative);
+            v.movie_fps = r.number("movie_fps", 25, "frames/s", Reader::Positive);
+            v.camera = r.text("camera", "front", {"front", "orifice", "perspective"});
+            const std::string color = r.text("color", "kind", {"kind", "speed", "spin"});
+            v.color = color == "speed"  ? ColorMode::Speed
+                      : color == "spin" ? ColorMode::Spin
+                                        : ColorMode::Set;
+            v.speed_max = r.number("speed_max", 1, "m/s", Reader::Positive);
+            v.width = static_cast<int>(r.integer("width", 1280, 16));
+            v.height = static_cast<int>(r.integer("height", 720, 16));
+            if (v.width % 2 || v.height % 2 || v.width > 8192 || v.height > 8192)
+              r.fail(
+                  v.width % 2 || v.width > 8192 ? "width" : "height",
+                  "expected an even size from 16 to 8192 px (the movie's H.264 needs even sizes)");
+            v.frames = r.flag("frames", false);
+            v.distance = r.number("distance", 1.5, "m", Reader::Positive);
+            v.fov = r.number("fov", 30, "deg", Reader::Positive);
+            v.custom_view = r.has("eye") || r.has("target");
+            if (v.custom_view && !(r.has("eye") && r.has("target")))
+              r.fail(r.has("eye") ? "target" : "eye", "give both eye and target (m)");
+            v.eye = r.vec3("eye", Vec3::Zero(), "m");
+            v.target = r.vec3("target", Vec3::Zero(), "m");
+            if (v.custom_view && (v.eye - v.target).norm() <= 0)
+              r.fail("eye", "expected an eye away from the target");
+            v.half_height = r.number("half_height", 0, "m", Reader::NonNegative);
+          });
   }
 
   // [measure]: a calibration measurement
   void measure() {
-    if (const toml::table* t = subTable(root, "measure", f)) {
-      Reader r(*t, "measure", f);
-      r.known({"type", "expected", "ramp_foot_x", "ramp_angle", "slide_onset"});
-      sc.measure.type = r.text("type", "", {"rebound", "slide", "rollout", "repose"});
-      if (sc.measure.type.empty())
-        r.fail("type", "missing; expected \"rebound\", \"slide\", \"rollout\" or \"repose\"");
-      sc.measure.expected = r.number("expected", -1, "(the input it should recover)");
-      sc.measure.ramp_foot_x = r.number("ramp_foot_x", 0, "m");
-      sc.measure.ramp_angle_deg = r.number("ramp_angle", 0, "deg", Reader::NonNegative);
-      sc.measure.slide_onset = r.number("slide_onset", 1e-5, "m", Reader::Positive);
-      if (sc.measure.type == "repose" && !sc.hopper.enabled)
-        r.fail("type", "\"repose\" measures the heaps in a [hopper]");
-      r.done();
-    }
+    table("measure", {"type", "expected", "ramp_foot_x", "ramp_angle", "slide_onset"},
+          [&](Reader& r) {
+            sc.measure.type = r.text("type", "", {"rebound", "slide", "rollout", "repose"});
+            if (sc.measure.type.empty())
+              r.fail("type", "missing; expected \"rebound\", \"slide\", \"rollout\" or \"repose\"");
+            sc.measure.expected = r.number("expected", -1, "(the input it should recover)");
+            sc.measure.ramp_foot_x = r.number("ramp_foot_x", 0, "m");
+            sc.measure.ramp_angle_deg = r.number("ramp_angle", 0, "deg", Reader::NonNegative);
+            sc.measure.slide_onset = r.number("slide_onset", 1e-5, "m", Reader::Positive);
+            if (sc.measure.type == "repose" && !sc.hopper.enabled)
+              r.fail("type", "\"repose\" measures the heaps in a [hopper]");
+          });
   }
 
   const toml::table& root;
