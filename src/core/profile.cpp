@@ -3,29 +3,11 @@
 namespace facet {
 
 const char* stageName(Stage s) {
-  switch (s) {
-    case Stage::WallMotion:
-      return "wall motion";
-    case Stage::Kick:
-      return "kick";
-    case Stage::Drift:
-      return "drift";
-    case Stage::Broadphase:
-      return "broadphase";
-    case Stage::Narrowphase:
-      return "narrowphase";
-    case Stage::Manifold:
-      return "manifold";
-    case Stage::ContactForces:
-      return "contact forces";
-    case Stage::BodyForces:
-      return "body forces";
-    case Stage::Guards:
-      return "guards";
-    case Stage::Count:
-      break;
-  }
-  return "?";
+  static const char* const kNames[] = {"wall motion",    "kick",        "drift",
+                                       "broadphase",     "narrowphase", "manifold",
+                                       "contact forces", "body forces", "guards"};
+  static_assert(sizeof kNames / sizeof *kNames == kStageCount, "a name for each");
+  return kNames[static_cast<int>(s)];
 }
 
 double Profile::detection() const {

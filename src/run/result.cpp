@@ -3,23 +3,11 @@
 namespace facet {
 
 const char* outcomeName(Outcome o) {
-  switch (o) {
-    case Outcome::Complete:
-      return "complete";
-    case Outcome::Blocked:
-      return "blocked";
-    case Outcome::Stopped:
-      return "stopped";
-    case Outcome::TimeLimit:
-      return "time limit";
-    case Outcome::Interrupted:
-      return "interrupted";
-    case Outcome::BlowUp:
-      return "blow-up";
-    case Outcome::Error:
-      return "error";
-  }
-  return "?";
+  static const char* const kNames[] = {"complete",    "blocked", "stopped", "time limit",
+                                       "interrupted", "blow-up", "error"};
+  static_assert(sizeof kNames / sizeof *kNames == static_cast<int>(Outcome::Error) + 1,
+                "a name for each");
+  return kNames[static_cast<int>(o)];
 }
 
 bool RunResult::ran() const {

@@ -61,19 +61,10 @@ void applyOverride(toml::table& root, const std::string& assignment) {
 }  // namespace
 
 const char* stageName(StageKind s) {
-  switch (s) {
-    case StageKind::Fill:
-      return "fill";
-    case StageKind::Settle:
-      return "settle";
-    case StageKind::Open:
-      return "open";
-    case StageKind::Discharge:
-      return "discharge";
-    case StageKind::Run:
-      return "run";
-  }
-  return "?";
+  static const char* const kNames[] = {"fill", "settle", "open", "discharge", "run"};
+  static_assert(sizeof kNames / sizeof *kNames == static_cast<int>(StageKind::Run) + 1,
+                "a name for each");
+  return kNames[static_cast<int>(s)];
 }
 
 bool stageFromName(const std::string& name, StageKind& out) {
