@@ -9,8 +9,9 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-# -O2 everywhere (the project's rule), not CMake's default -O3 for Release.
-set(CMAKE_CXX_FLAGS_RELEASE "-O2")
+# Release: -O2 (measured against -O3 in the README) with NDEBUG, so that Eigen's assertions
+# are off where speed is measured; Debug keeps them.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
 find_package(PkgConfig REQUIRED)
 # bullet-float64.pc gives the double-precision libraries and -DBT_USE_DOUBLE_PRECISION;
@@ -19,6 +20,8 @@ pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# The step's parallel loops (core/parallel.h); OpenMP comes with g++.
+find_package(OpenMP REQUIRED)
 
 set(FACET_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 
@@ -43,6 +46,7 @@ add_library(facet_core STATIC
   src/core/state.cpp
   src/core/bodies.cpp
   src/core/profile.cpp
+  src/core/threads.cpp
   src/core/workspace.cpp
   src/core/simulator.cpp
   src/core/step/wall_motion.cpp
@@ -54,7 +58,7 @@ add_library(facet_core STATIC
   src/core/step/guards.cpp
 )
 target_include_directories(facet_core PUBLIC src)
-target_link_libraries(facet_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::BULLET)
+target_link_libraries(facet_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::BULLET OpenMP::OpenMP_CXX)
 target_compile_options(facet_core PRIVATE ${FACET_WARNINGS})
 
 # Above the core: shapes from files (assimp), scene files (toml++), the run's stages and
@@ -128,7 +132,9 @@ if(FACET_BUILD_TESTS)
   target_compile_definitions(facet_tests PRIVATE FACET_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              FACET_SCRATCH_DIR="${CMAKE_BINARY_DIR}/test-scratch")
   include(Catch)
-  catch_discover_tests(facet_tests)
+  # ctest runs tests side by side (-j2): each uses one thread (core/threads.h) unless it asks
+  # for a count itself, as the thread-count tests do.
+  catch_discover_tests(facet_tests PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
 
   # The command line: printed numbers checked against the study's table (d10: 2.73 cm3 at
   # 1.65 g/cm3 = 4.5045 g) and an error that names the file.

@@ -1,3 +1,5 @@
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +15,8 @@
 #include "bench/scenarios.h"
 #include "cli/commands.h"
 #include "core/simulator.h"
+#include "core/state.h"
+#include "core/threads.h"
 #include "io/snapshot.h"
 #include "run/discharge_counter.h"
 #include "run/runner.h"
@@ -36,75 +40,127 @@ void report(const char* what, const Simulator& sim, int contacts) {
 
 }  // namespace
 
-// The full 60-degree slice-hopper scene of 322 dice (fill, settle, discharge), and the same
-// rig with the study's 322 spheres as the baseline measured in the same run.
+// The step's profile as a table row per stage: ms per step and share of the step.
+void profileTable(const Profile& t) {
+  const double n = static_cast<double>(std::max(1L, t.steps));
+  for (int k = 0; k < kStageCount; ++k)
+    std::printf("    %-15s %9.4f ms/step %6.1f %%\n", stageName(static_cast<Stage>(k)),
+                1e3 * t.seconds[k] / n, 100 * t.seconds[k] / t.total());
+  std::printf("    %-15s %9.4f ms/step\n", "whole step", 1e3 * t.total() / n);
+}
+
+long peakMemoryKb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+// The full 60-degree slice-hopper scene of 322 dice, then today's method against the first
+// implementation on the same settled packing: the same steps of discharge from it with the
+// exhaustive manifold on one thread, the coherent one on one thread and on every thread,
+// each timed, and their state hashes (the same bits: the same answers).
 int benchHopper(int argc, char** argv) {
-  std::string dice = "scenes/slice_hopper_60_dice.toml",
-              spheres = "scenes/slice_hopper_60_spheres.toml";
-  std::vector<std::string> sets, baseSets;
+  std::string dice = "scenes/slice_hopper_60_dice.toml", from;
+  std::vector<std::string> sets;
+  double compare = 0.1;
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--scene" && i + 1 < argc)
       dice = argv[++i];
-    else if (a == "--baseline" && i + 1 < argc)
-      spheres = argv[++i];
     else if (a == "--set" && i + 1 < argc)
       sets.push_back(argv[++i]);
-    else if (a == "--baseline-set" && i + 1 < argc)
-      baseSets.push_back(argv[++i]);
+    else if (a == "--from" && i + 1 < argc)
+      from = argv[++i];
+    else if (a == "--compare" && i + 1 < argc)
+      compare = parseNumber(a, argv[++i], "a duration in s");
     else
-      throw std::runtime_error(
-          "unknown option '" + a +
-          "' (expected --scene FILE, --baseline FILE, --set KEY=VALUE, --baseline-set KEY=VALUE)");
+      throw std::runtime_error("unknown option '" + a +
+                               "' (expected --scene FILE, --set KEY=VALUE, --compare S, --from "
+                               "SETTLED.facet)");
   }
-  for (const std::string& f : {dice, spheres})
-    if (!std::ifstream(f))
-      throw std::runtime_error(f +
-                               ": no such scene file (run from the repository's top folder, or "
-                               "give --scene and --baseline)");
-  struct Figures {
-    RunResult r;
-    double dt, spc;
-    std::size_t particles;
-  };
-  auto measure = [&](const std::string& file, const std::vector<std::string>& with) {
-    const Scene sc = loadScene(file, with);
-    BuiltScene b;
-    buildScene(sc, b);
-    std::fprintf(stderr, "running %s (%zu particles)...\n", file.c_str(), b.particles.size());
+  if (!std::ifstream(dice))
+    throw std::runtime_error(dice +
+                             ": no such scene file (run from the repository's top folder, or "
+                             "give --scene)");
+  if (!(compare > 0)) throw std::runtime_error("--compare: expected a duration in s above 0");
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  const Scene sc = loadScene(dice, sets);
+  BuiltScene b;
+  buildScene(sc, b);
+  if (b.gate < 0) throw std::runtime_error(dice + ": the benchmark needs a hopper with a gate");
+  const int cores = availableThreads();
+  State settled;
+  if (from.empty()) {
+    std::printf("facet bench hopper: %s, %zu particles, dt = %.3g s, %d thread(s)\n", dice.c_str(),
+                b.particles.size(), b.model.options.dt, resolveThreads(b.model.options.threads));
     RunOptions o;
-    o.log = nullptr;
-    Figures f{runScene(sc, b, o), b.model.options.dt, b.model.stability().steps_per_contact,
-              b.particles.size()};
-    if (f.r.outcome != Outcome::Complete && f.r.outcome != Outcome::Blocked &&
-        f.r.outcome != Outcome::Stopped)
-      throw std::runtime_error(file + ": " + outcomeName(f.r.outcome) + ": " + f.r.message);
-    return f;
-  };
-  const Figures d = measure(dice, sets), s = measure(spheres, baseSets);
-  auto print = [](const char* what, const Figures& f) {
-    std::printf("%zu %s: dt = %.3g s, %.0f steps per contact, %s\n", f.particles, what, f.dt, f.spc,
-                f.r.message.c_str());
-    std::printf("  %-10s %9s %10s %10s %12s\n", "stage", "steps", "sim (s)", "wall (s)", "steps/s");
+    o.profile = true;
+    o.stage_done = [&](StageKind k, const State& st) {
+      if (k == StageKind::Settle) settled = st;
+    };
+    const RunResult r = runScene(sc, b, o);
+    if (!r.ran()) throw std::runtime_error(dice + ": " + outcomeName(r.outcome) + ": " + r.message);
+    std::printf("the whole scene: %s; %.4g kg/s\n", r.message.c_str(), r.flow_rate_mass);
+    std::printf("  %-10s %9s %10s %10s %12s\n", "stage", "steps", "sim (s)", "wall (s)", "ms/step");
     long steps = 0;
     double wall = 0, sim = 0;
-    for (const StageStat& st : f.r.stages) {
-      std::printf("  %-10s %9ld %10.4f %10.2f %12.0f\n", stageName(st.stage), st.steps, st.sim_time,
-                  st.wall_time, st.steps > 0 ? st.steps / st.wall_time : 0.0);
+    Profile all;
+    for (const StageStat& st : r.stages) {
+      std::printf("  %-10s %9ld %10.4f %10.2f %12.4f\n", stageName(st.stage), st.steps, st.sim_time,
+                  st.wall_time, st.steps > 0 ? 1e3 * st.wall_time / st.steps : 0.0);
       steps += st.steps, wall += st.wall_time, sim += st.sim_time;
+      all += st.profile;
     }
-    std::printf("  %-10s %9ld %10.4f %10.2f %12.0f\n", "whole", steps, sim, wall, steps / wall);
+    std::printf("  %-10s %9ld %10.4f %10.2f %12.4f\n", "whole", steps, sim, wall,
+                1e3 * wall / std::max(1L, steps));
+    std::printf("  the step by stage, over the whole run:\n");
+    profileTable(all);
+    std::printf("  peak memory (resident): %.1f MB\n", peakMemoryKb() / 1024.0);
+    if (settled.x.empty()) throw std::runtime_error(dice + ": the run did not settle");
+  } else {
+    SnapshotInfo info;
+    settled = readSnapshot(from, b.model, info);
+    if (info.stage_done != stageName(StageKind::Settle))
+      throw std::runtime_error(from + ": expected a snapshot taken after settling");
+  }
+
+  // The same packing, the gate removed, `compare` seconds of discharge by each method.
+  const long steps = std::lround(compare / b.model.options.dt);
+  struct Method {
+    const char* name;
+    ManifoldMethod manifold;
+    int threads;
   };
-  print("rounded dice (the study's mix)", d);
-  print("spheres (the baseline)", s);
-  auto rate = [](const Figures& f, StageKind stage) {
-    for (const StageStat& st : f.r.stages)
-      if (st.stage == stage) return st.steps / st.wall_time;
-    return 0.0;
-  };
-  std::printf("ratio of sphere to dice steps/s: whole run %.2f, discharge %.2f\n",
-              (s.r.steps / s.r.wall_time) / (d.r.steps / d.r.wall_time),
-              rate(s, StageKind::Discharge) / rate(d, StageKind::Discharge));
+  const Method methods[] = {
+      {"first implementation (exhaustive manifold)", ManifoldMethod::Exhaustive, 1},
+      {"coherent manifold, skipped pairs", ManifoldMethod::Coherent, 1},
+      {"coherent manifold, skipped pairs", ManifoldMethod::Coherent, cores}};
+  std::printf("\n%ld steps (%.3g s) of discharge from the settled packing, by method:\n", steps,
+              compare);
+  double base = 0;
+  uint64_t baseHash = 0;
+  for (const Method& m : methods) {
+    if (&m == &methods[2] && cores == 1) break;
+    Model model = b.model;
+    model.options.manifold = m.manifold;
+    model.options.threads = m.threads;
+    Simulator sim(model);
+    sim.restore(settled);
+    sim.deactivate(b.gate);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (long k = 0; k < steps; ++k) sim.step();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const uint64_t h = stateHash(sim.state());
+    if (&m == &methods[0]) base = wall, baseHash = h;
+    std::printf("  %-44s %d thread(s): %8.4f ms/step, state hash %016llx%s\n", m.name, m.threads,
+                1e3 * wall / steps, static_cast<unsigned long long>(h),
+                h == baseHash ? "" : " (DIFFERS from the first)");
+    if (&m != &methods[0])
+      std::printf("    speedup over the first implementation: %.2f\n", base / wall);
+    std::printf("    the step by stage:\n");
+    profileTable(sim.profile());
+  }
   return 0;
 }
 

@@ -1,6 +1,7 @@
 // `facet run SCENE` and `facet check SCENE`.
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -46,8 +47,16 @@ Args parse(int argc, char** argv, bool run) {
       a.from = value("a snapshot file (.facet)");
     else if (run && s == "--quiet")
       a.quiet = true;
-    else if (!s.empty() && s[0] == '-')
-      throw std::runtime_error("unknown option '" + s + "' (expected --set KEY=VALUE" +
+    else if (s == "--threads") {
+      const std::string n = value("a thread count (0: every core)");
+      char* end = nullptr;
+      const long k = std::strtol(n.c_str(), &end, 10);
+      if (n.empty() || *end != '\0' || k < 0 || k > 1024)
+        throw std::runtime_error("--threads " + n +
+                                 ": expected a thread count from 1 to 1024, or 0 for every core");
+      a.sets.push_back("scene.threads=" + std::to_string(k));  // the scene key, overridden
+    } else if (!s.empty() && s[0] == '-')
+      throw std::runtime_error("unknown option '" + s + "' (expected --set KEY=VALUE, --threads N" +
                                std::string(run ? ", --out DIR, --from SNAPSHOT, --quiet" : "") +
                                ")");
     else if (a.scene.empty())
@@ -57,7 +66,7 @@ Args parse(int argc, char** argv, bool run) {
   }
   if (a.scene.empty())
     throw std::runtime_error(std::string("usage: facet ") + (run ? "run" : "check") +
-                             " SCENE.toml [--set key=value ...]" +
+                             " SCENE.toml [--set key=value ...] [--threads N]" +
                              (run ? " [--out DIR] [--from SNAPSHOT]" : ""));
   return a;
 }

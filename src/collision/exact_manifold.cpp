@@ -35,19 +35,55 @@ inline double segmentClosest(const Vec3& a, const Vec3& b, const Vec3& p, Vec3& 
   return t;
 }
 
+// Whether pp, a point on face f's plane, lies inside the face polygon (edges included): the
+// test of closestMasked's face loop.
+bool insideFace(const PosedPolyhedron& P, int f, const Vec3& pp) {
+  const Vec3& n = P.normals[f];
+  const auto& fv = P.core->faces()[f].verts;
+  const int m = static_cast<int>(fv.size());
+  for (int k = 0; k < m; ++k) {
+    const Vec3& a = P.verts[fv[k]];
+    const Vec3& b = P.verts[fv[(k + 1) % m]];
+    if ((b - a).cross(pp - a).dot(n) < 0) return false;
+  }
+  return true;
+}
+
 // Closest point of p on core P using only faces in `mask` (bit f set) for the polygon
-// tests; `mask` = all ones uses every face.
+// tests; `mask` = all ones uses every face. A point farther than `cutoff` (m) from the core
+// may return early with a distance > cutoff and no closest point. `deepest_first`: try the
+// deepest face before the loop (the fast manifold; the first implementation did not). The first
+// pass over the faces finds the deepest one (p inside) and keeps every signed distance for the
+// second.
 double closestMasked(const PosedPolyhedron& P, const Vec3& p, uint64_t mask, Vec3& q, int& kind,
-                     int& index) {
+                     int& index, double cutoff, bool deepest_first) {
+  thread_local std::vector<double> sdv;
   const ConvexPolyhedron& core = *P.core;
   const int nf = static_cast<int>(P.normals.size());
+  sdv.resize(nf);
   double maxsd = -kInf;
   int maxf = 0;
   for (int f = 0; f < nf; ++f) {
     const double sd = P.normals[f].dot(p) - P.offsets[f];
+    // A face plane more than `cutoff` away: so is the core (it lies behind every face).
+    if (sd > cutoff && !P.thin) {
+      kind = 0;
+      index = f;
+      return sd;
+    }
+    sdv[f] = sd;
     if (sd > maxsd) maxsd = sd, maxf = f;
   }
-  if (maxsd <= 0 && !P.thin) {  // inside the core
+  if (maxsd <= 0 && !P.thin) {
+    q = p - maxsd * P.normals[maxf];
+    kind = 0;
+    index = maxf;
+    return maxsd;
+  }
+  // Outside: if p projects into a face, that face is the deepest one (its distance is the
+  // core's, which no face plane exceeds), so try it first; else the closest edge or vertex.
+  if (deepest_first && !P.thin && (maxf >= 64 || ((mask >> maxf) & 1)) &&
+      insideFace(P, maxf, p - maxsd * P.normals[maxf])) {
     q = p - maxsd * P.normals[maxf];
     kind = 0;
     index = maxf;
@@ -56,9 +92,9 @@ double closestMasked(const PosedPolyhedron& P, const Vec3& p, uint64_t mask, Vec
   double best2 = kInf;
   for (int f = 0; f < nf; ++f) {
     if (f < 64 && !((mask >> f) & 1)) continue;
+    const double sd = sdv[f];
+    if (sd < 0) continue;
     const Vec3& n = P.normals[f];
-    const double sd = n.dot(p) - P.offsets[f];
-    if (sd < 0) continue;  // back-facing: cannot hold the closest point
     const Vec3 pp = p - sd * n;
     const auto& fv = core.faces()[f].verts;
     const int m = static_cast<int>(fv.size());
@@ -105,11 +141,165 @@ inline void emit(std::vector<ContactPoint>& out, const Vec3& pa, const Vec3& pb,
 }  // namespace
 
 double closestOnCore(const PosedPolyhedron& P, const Vec3& p, Vec3& q, int& kind, int& index) {
-  return closestMasked(P, p, ~uint64_t(0), q, kind, index);
+  return closestMasked(P, p, ~uint64_t(0), q, kind, index, kInf, false);
 }
 
+namespace {
+
+// Per-thread scratch of the fast manifold: sized once, reused by every pair.
+struct PairScratch {
+  std::vector<double> projA, projB;  // vertex . n
+  std::vector<char> candA, candB;    // inside the slab
+  std::vector<int> vvPartner;        // A vertex -> B vertex of a vertex-vertex contact
+  struct Edge {
+    int index;
+    Vec3 p, d;          // start (m), direction (end - start)
+    double len2;        // |d|^2
+    Vec3 lo, hi;        // bounding box (m)
+    double pmin, pmax;  // interval along n (m)
+  };
+  std::vector<Edge> edgesA, edgesB;
+};
+
+uint64_t candidateFaces(const PosedPolyhedron& P, const std::vector<char>& cand) {
+  uint64_t m = 0;
+  const auto& faces = P.core->faces();
+  const auto& bits = P.core->faceVertexBits();
+  if (!bits.empty() && faces.size() <= 64) {  // by the faces' vertex bits
+    uint64_t c = 0;
+    for (size_t v = 0; v < cand.size(); ++v) c |= uint64_t(cand[v] != 0) << v;
+    for (size_t f = 0; f < faces.size(); ++f) m |= uint64_t((bits[f] & c) != 0) << f;
+    return m;
+  }
+  for (size_t f = 0; f < faces.size(); ++f) {
+    if (f >= 64) return ~uint64_t(0);
+    for (int v : faces[f].verts)
+      if (cand[v]) {
+        m |= uint64_t(1) << f;
+        break;
+      }
+  }
+  return m;
+}
+
+// The edges of P with an end in the slab, with their boxes and intervals along n.
+void candidateEdges(const PosedPolyhedron& P, const std::vector<char>& cand,
+                    const std::vector<double>& proj, std::vector<PairScratch::Edge>& out) {
+  out.clear();
+  const auto& edges = P.core->edges();
+  for (int i = 0; i < static_cast<int>(edges.size()); ++i) {
+    const PolyEdge& e = edges[i];
+    if (!cand[e.a] && !cand[e.b]) continue;
+    const Vec3& p = P.verts[e.a];
+    const Vec3& q = P.verts[e.b];
+    const Vec3 d = q - p;
+    out.push_back({i, p, d, d.squaredNorm(), p.cwiseMin(q), p.cwiseMax(q),
+                   std::min(proj[e.a], proj[e.b]), std::max(proj[e.a], proj[e.b])});
+  }
+}
+
+}  // namespace
+
 int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, const Vec3& n_hint,
-                        double extra, std::vector<ContactPoint>& out) {
+                        double extra, std::vector<ContactPoint>& out, double* gap) {
+  thread_local PairScratch S;
+  const size_t start = out.size();
+  const double R = A.radius + B.radius + extra;
+  const Vec3 n = n_hint.normalized();
+  const int nva = static_cast<int>(A.verts.size()), nvb = static_cast<int>(B.verts.size());
+  S.projA.resize(nva);
+  S.projB.resize(nvb);
+  double hA = -kInf, hB = kInf;
+  for (int i = 0; i < nva; ++i) hA = std::max(hA, S.projA[i] = A.verts[i].dot(n));
+  for (int j = 0; j < nvb; ++j) hB = std::min(hB, S.projB[j] = B.verts[j].dot(n));
+  if (gap) *gap = 0;
+  // Separated along n by more than R: no vertex of either core lies in the slab.
+  if (hB - hA > R) {
+    if (gap) *gap = (hB - hA) - R;
+    return 0;
+  }
+  const double loA = hB - R, hiB = hA + R;
+  S.candA.resize(nva);
+  S.candB.resize(nvb);
+  for (int i = 0; i < nva; ++i) S.candA[i] = S.projA[i] >= loA;
+  for (int j = 0; j < nvb; ++j) S.candB[j] = S.projB[j] <= hiB;
+  const uint64_t maskA = candidateFaces(A, S.candA), maskB = candidateFaces(B, S.candB);
+  // Rejections beyond R are conservative by a margin of 1e-9 R (rounding).
+  const double Rm = R * (1 + 1e-9);
+
+  // Vertices of A against core B.
+  S.vvPartner.assign(nva, -1);
+  for (int i = 0; i < nva; ++i) {
+    if (!S.candA[i]) continue;
+    Vec3 q;
+    int kind = 0, idx = 0;
+    const double d = closestMasked(B, A.verts[i], maskB, q, kind, idx, Rm, true);
+    if (d >= R) continue;
+    if (d <= 1e-15) {  // vertex inside core B: depth from the nearest face
+      const Vec3 nn = -B.normals[idx];
+      const double depth = A.radius + B.radius - d;
+      out.push_back({A.verts[i] + nn * (A.radius - 0.5 * depth), nn, depth,
+                     featureKey(FeatureKind::VertexA, i, 0)});
+      continue;
+    }
+    if (kind == 2) S.vvPartner[i] = idx;
+    emit(out, A.verts[i], q, d, A.radius, B.radius, featureKey(FeatureKind::VertexA, i, 0));
+  }
+  // Vertices of B against core A.
+  for (int j = 0; j < nvb; ++j) {
+    if (!S.candB[j]) continue;
+    Vec3 q;
+    int kind = 0, idx = 0;
+    const double d = closestMasked(A, B.verts[j], maskA, q, kind, idx, Rm, true);
+    if (d >= R) continue;
+    if (kind == 2 && S.vvPartner[idx] == j) continue;  // vertex-vertex, already counted from A
+    if (d <= 1e-15) {
+      const Vec3 nn = A.normals[idx];
+      const double depth = A.radius + B.radius - d;
+      out.push_back({B.verts[j] - nn * (B.radius - 0.5 * depth), nn, depth,
+                     featureKey(FeatureKind::VertexB, j, 0)});
+      continue;
+    }
+    emit(out, q, B.verts[j], d, A.radius, B.radius, featureKey(FeatureKind::VertexB, j, 0));
+  }
+  // Edge-edge pairs with interior closest points. Two edges whose boxes, or whose intervals
+  // along n, are more than R apart cannot be that close (a margin of 1e-9 R keeps the
+  // rejection conservative under rounding); the rest get the closest-point test.
+  candidateEdges(A, S.candA, S.projA, S.edgesA);
+  candidateEdges(B, S.candB, S.projB, S.edgesB);
+  for (const PairScratch::Edge& E1 : S.edgesA) {
+    const Vec3& p1 = E1.p;
+    const Vec3& d1 = E1.d;
+    const double a = E1.len2;
+    for (const PairScratch::Edge& E2 : S.edgesB) {
+      // One branch for the seven tests (| not ||: most pairs pass them all).
+      if ((E2.pmin - E1.pmax > Rm) | (E1.lo.x() - E2.hi.x() > Rm) | (E2.lo.x() - E1.hi.x() > Rm) |
+          (E1.lo.y() - E2.hi.y() > Rm) | (E2.lo.y() - E1.hi.y() > Rm) |
+          (E1.lo.z() - E2.hi.z() > Rm) | (E2.lo.z() - E1.hi.z() > Rm))
+        continue;
+      const Vec3& p2 = E2.p;
+      const Vec3& d2 = E2.d;
+      const double e = E2.len2, b = d1.dot(d2);
+      const double denom = a * e - b * b;
+      if (denom <= 1e-12 * a * e) continue;  // parallel: covered by the vertex tests
+      const Vec3 r = p1 - p2;
+      const double c = d1.dot(r), f = d2.dot(r);
+      const double s = (b * f - c * e) / denom;
+      const double t = (a * f - b * c) / denom;
+      if (!(s > 0 && s < 1 && t > 0 && t < 1)) continue;
+      const Vec3 c1 = p1 + s * d1, c2 = p2 + t * d2;
+      const double dist = (c2 - c1).norm();
+      if (dist >= R || dist <= 1e-15) continue;
+      emit(out, c1, c2, dist, A.radius, B.radius,
+           featureKey(FeatureKind::EdgeEdge, E1.index, E2.index));
+    }
+  }
+  return static_cast<int>(out.size() - start);
+}
+
+int roundedPairContactsReference(const PosedPolyhedron& A, const PosedPolyhedron& B,
+                                 const Vec3& n_hint, double extra, std::vector<ContactPoint>& out,
+                                 bool slab) {
   const size_t start = out.size();
   const double R = A.radius + B.radius + extra;
   const Vec3 n = n_hint.normalized();
@@ -118,24 +308,11 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
   for (const Vec3& v : B.verts) hB = std::min(hB, v.dot(n));
   const double loA = hB - R, hiB = hA + R;
   const int nva = static_cast<int>(A.verts.size()), nvb = static_cast<int>(B.verts.size());
-  // Candidate vertices (bit per vertex; shapes beyond 64 vertices fall back to a vector).
+  // Candidate vertices.
   std::vector<char> candA(nva), candB(nvb);
-  for (int i = 0; i < nva; ++i) candA[i] = A.verts[i].dot(n) >= loA;
-  for (int i = 0; i < nvb; ++i) candB[i] = B.verts[i].dot(n) <= hiB;
-  auto faceMask = [](const PosedPolyhedron& P, const std::vector<char>& cand) {
-    uint64_t m = 0;
-    const auto& faces = P.core->faces();
-    for (size_t f = 0; f < faces.size(); ++f) {
-      if (f >= 64) return ~uint64_t(0);
-      for (int v : faces[f].verts)
-        if (cand[v]) {
-          m |= uint64_t(1) << f;
-          break;
-        }
-    }
-    return m;
-  };
-  const uint64_t maskA = faceMask(A, candA), maskB = faceMask(B, candB);
+  for (int i = 0; i < nva; ++i) candA[i] = !slab || A.verts[i].dot(n) >= loA;
+  for (int i = 0; i < nvb; ++i) candB[i] = !slab || B.verts[i].dot(n) <= hiB;
+  const uint64_t maskA = candidateFaces(A, candA), maskB = candidateFaces(B, candB);
 
   // Vertices of A against core B.
   std::vector<int> vvPartner(nva, -1);
@@ -143,7 +320,7 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
     if (!candA[i]) continue;
     Vec3 q;
     int kind = 0, idx = 0;
-    const double d = closestMasked(B, A.verts[i], maskB, q, kind, idx);
+    const double d = closestMasked(B, A.verts[i], maskB, q, kind, idx, kInf, false);
     if (d >= R) continue;
     if (d <= 1e-15) {  // vertex inside core B: depth from the nearest face
       const int f = idx;
@@ -161,7 +338,7 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
     if (!candB[j]) continue;
     Vec3 q;
     int kind = 0, idx = 0;
-    const double d = closestMasked(A, B.verts[j], maskA, q, kind, idx);
+    const double d = closestMasked(A, B.verts[j], maskA, q, kind, idx, kInf, false);
     if (d >= R) continue;
     if (kind == 2 && vvPartner[idx] == j) continue;  // vertex-vertex, already counted from A
     if (d <= 1e-15) {

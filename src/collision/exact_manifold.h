@@ -17,8 +17,18 @@ namespace facet {
 double closestOnCore(const PosedPolyhedron& P, const Vec3& p, Vec3& q, int& kind, int& index);
 
 // Appends the contact points of A and B whose depth exceeds -extra (m). Returns the count.
+// When `gap` is given it receives a lower bound (m) on how far the rounded surfaces are
+// apart beyond `extra`: > 0 only when the slab along n already separates the pair (no
+// points), 0 otherwise. A pair cannot touch before its bodies have moved that far.
 int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, const Vec3& n_hint,
-                        double extra, std::vector<ContactPoint>& out);
+                        double extra, std::vector<ContactPoint>& out, double* gap = nullptr);
+
+// The same points by the first implementation (the baseline of `facet bench hopper`), or,
+// with slab = false, by full enumeration: every vertex against the whole other core and
+// every pair of edges, whatever the direction (the validation's reference).
+int roundedPairContactsReference(const PosedPolyhedron& A, const PosedPolyhedron& B,
+                                 const Vec3& n_hint, double extra, std::vector<ContactPoint>& out,
+                                 bool slab = true);
 
 // Polyhedron against the half-space {x : n . x <= offset}; normal of the records = n
 // (from the particle into the wall).

@@ -51,6 +51,15 @@ enum class FrictionMode {
   PerPoint,        // one spring per contact point, capped by that point's normal force
 };
 
+// How the exact manifolds of rounded polyhedron pairs are found; every method gives the
+// same contact points (collision/exact_manifold.h).
+enum class ManifoldMethod {
+  Coherent,    // the slab along the pair's last contact direction, and pairs skipped while
+               // a bound on how far they moved since stays below their measured gap
+  Exhaustive,  // the first implementation, every pair every step (the benchmark's baseline)
+  Validate,    // Coherent, checked every step against full enumeration (slow; for tests)
+};
+
 struct Options {
   double dt = 1e-5;  // time step (s)
   // > 0: finalize() chooses dt itself, the shortest contact time / this many steps, at most
@@ -75,6 +84,10 @@ struct Options {
   // Stop when a particle moves more than this fraction of the smaller of its own size and
   // the thinnest wall in one step: beyond it, it can pass through a wall unseen.
   double max_step_fraction = 0.5;
+  ManifoldMethod manifold = ManifoldMethod::Coherent;
+  // Threads of the step's parallel loops (manifolds, contact laws); 0: every core. The
+  // results are the same bits whatever the count.
+  int threads = 0;
 };
 
 // Numbers derived from the model when it is built (the stability guard).

@@ -20,4 +20,10 @@ double Profile::total() const {
   return t;
 }
 
+Profile& Profile::operator+=(const Profile& o) {
+  for (int k = 0; k < kStageCount; ++k) seconds[k] += o.seconds[k];
+  steps += o.steps;
+  return *this;
+}
+
 }  // namespace facet

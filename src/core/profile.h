@@ -29,6 +29,7 @@ struct Profile {
   double operator[](Stage s) const { return seconds[static_cast<int>(s)]; }
   double detection() const;  // broadphase + narrowphase + manifold (s)
   double total() const;      // every stage (s)
+  Profile& operator+=(const Profile& o);
 };
 
 // Adds the wall time of its scope to one stage of a profile (nothing when `profile` is null).

@@ -3,6 +3,7 @@
 #include "collision/collision_world.h"
 #include "core/model.h"
 #include "core/state.h"
+#include "core/threads.h"
 
 namespace facet {
 namespace {
@@ -33,6 +34,12 @@ Workspace::Workspace(const Model& model)
   contact_torque.assign(n, Vec3::Zero());
   v_pred.assign(n, Vec3::Zero());
   w_pred.assign(n, Vec3::Zero());
+  threads = resolveThreads(model.options.threads);
+  skip_separated = model.options.manifold != ManifoldMethod::Exhaustive;
+  travel.assign(n, 0.0);
+  travel_x.resize(n);
+  travel_q.resize(n);
+  for (size_t i = 0; i < n; ++i) travel_x[i] = model.bodies[i].x0, travel_q[i] = model.bodies[i].q0;
 }
 
 Workspace::~Workspace() = default;

@@ -17,6 +17,15 @@ class CollisionWorld;
 class Model;
 struct State;
 
+struct SpringHistory;
+
+// A force (N) and torque about the centre of mass (N m) that a contact adds to one body.
+struct Push {
+  int body = 0;
+  bool has_force = false;  // false: a torque alone (rolling resistance)
+  Vec3 force = Vec3::Zero(), torque = Vec3::Zero();
+};
+
 struct Workspace {
   Workspace(const Model& model);
   ~Workspace();
@@ -26,21 +35,42 @@ struct Workspace {
   // Body i's polyhedron posed at its state pose, computed once per collide stage (once for
   // static walls).
   const PosedPolyhedron& posed(const Model& model, const State& state, int i);
+  // The same once posed this step (the contact laws, after collide), for parallel readers.
+  const PosedPolyhedron& posedNow(int i) const { return posed_cache[i]; }
 
   std::unique_ptr<CollisionWorld> collision;
   std::vector<std::pair<int, int>> candidates;        // broadphase pairs (a < b)
   std::vector<std::pair<int, int>> polyhedron_pairs;  // for the manifold stage
   std::vector<Vec3> directions;                       // their contact directions (a -> b)
+  std::vector<double> gaps;                           // and gaps found (m), see below
   std::unordered_map<uint64_t, Vec3> next_normal;     // becomes State::contact_normal
-  std::vector<ContactPair> pairs;                     // this step's contacts ...
-  std::vector<ContactPoint> points;                   // ... and their points
-  std::vector<PosedPolyhedron> posed_cache;           // (nbody)
-  std::vector<int64_t> posed_stamp;                   // (nbody) collide count it was posed at
+  // Pairs that cannot touch yet. travel[i] (m) bounds how far any point of body i has moved
+  // since the workspace was made (summed from the poses at each collide stage, kept in
+  // travel_x, travel_q); a pair measured apart by a gap g when the two travels summed to T
+  // is skipped while they sum to less than T + g (skip_until, keyed like contact_normal).
+  std::vector<double> travel;
+  std::vector<Vec3> travel_x;
+  std::vector<Quat> travel_q;
+  std::unordered_map<uint64_t, double> skip_until, next_skip_until;
+  bool skip_separated = true;                // false: every pair gets its manifold (the baseline)
+  std::vector<ContactPair> pairs;            // this step's contacts ...
+  std::vector<ContactPoint> points;          // ... and their points
+  std::vector<PosedPolyhedron> posed_cache;  // (nbody)
+  std::vector<int64_t> posed_stamp;          // (nbody) collide count it was posed at
   int64_t collide_count = 0;
-  std::vector<Vec3> contact_force;      // (nbody x 3) total contact force of the last step (N)
-  std::vector<Vec3> contact_torque;     // (nbody x 3) and its torque about the com (N m)
-  std::vector<Vec3> v_pred, w_pred;     // (nbody x 3) velocities at t + dt for the laws
-  std::vector<double> point_repulsion;  // per contact point of one pair (N), scratch
+  std::vector<Vec3> contact_force;   // (nbody x 3) total contact force of the last step (N)
+  std::vector<Vec3> contact_torque;  // (nbody x 3) and its torque about the com (N m)
+  std::vector<Vec3> v_pred, w_pred;  // (nbody x 3) velocities at t + dt for the laws
+  // The contact laws' per-pair slots: springs (entries of State::history), whether the
+  // contact is new, and the pushes each pair records (push_first[k] .. + push_count[k]).
+  std::vector<SpringHistory*> pair_spring, point_spring;
+  std::vector<char> pair_onset;
+  std::vector<int> push_first, push_count;
+  std::vector<Push> pushes;
+  // The parallel loops (core/parallel.h): thread count, and each block's own lists.
+  int threads = 1;
+  std::vector<std::vector<ContactPoint>> block_points;
+  std::vector<std::vector<ContactPair>> block_pairs;
 };
 
 }  // namespace facet

@@ -31,6 +31,13 @@ void ConvexPolyhedron::build() {
     f.normal = n.normalized();
     f.offset = f.normal.dot(c / static_cast<double>(m));
   }
+  faceVertexBits_.clear();
+  if (verts_.size() <= 64)
+    for (const PolyFace& f : faces_) {
+      uint64_t bits = 0;
+      for (int v : f.verts) bits |= uint64_t(1) << v;
+      faceVertexBits_.push_back(bits);
+    }
   edges_.clear();
   std::map<std::pair<int, int>, int> half;  // directed edge -> face
   for (int fi = 0; fi < static_cast<int>(faces_.size()); ++fi) {

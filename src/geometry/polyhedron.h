@@ -1,6 +1,7 @@
 // A convex polyhedron with explicit vertices, polygon faces and edges: the "core" of a
 // particle shape. A rounded particle is the core swept by a sphere of radius r.
 #pragma once
+#include <cstdint>
 #include <vector>
 
 #include "geometry/types.h"
@@ -33,6 +34,8 @@ class ConvexPolyhedron {
   // Edge index of the k-th boundary edge (verts[k] -> verts[k+1]) of face f.
   const std::vector<int>& faceEdges(int f) const { return faceEdges_[f]; }
   int maxFaceVertices() const;
+  // Bit v set for each vertex v of face f (cores of at most 64 vertices; empty beyond).
+  const std::vector<uint64_t>& faceVertexBits() const { return faceVertexBits_; }
 
   // Rigid transform of every vertex: x -> R x + t (rebuilds normals and offsets).
   ConvexPolyhedron transformed(const Mat3& R, const Vec3& t) const;
@@ -51,6 +54,7 @@ class ConvexPolyhedron {
   std::vector<PolyEdge> edges_;
   std::vector<std::vector<int>> vertFaces_;
   std::vector<std::vector<int>> faceEdges_;
+  std::vector<uint64_t> faceVertexBits_;
   friend ConvexPolyhedron flatPolygon(const std::vector<Vec3>& corners);
 };
 

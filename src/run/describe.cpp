@@ -6,6 +6,7 @@
 #include <random>
 #include <sstream>
 
+#include "core/threads.h"
 #include "io/text.h"
 #include "run/fill.h"
 
@@ -86,7 +87,13 @@ std::string describeScene(const Scene& sc, const BuiltScene& b) {
     << (m.options.friction_mode == FrictionMode::PerPair          ? "per pair"
         : m.options.friction_mode == FrictionMode::PerPairDeepest ? "per pair at the deepest point"
                                                                   : "per point")
-    << "\nstages:";
+    << (m.options.manifold == ManifoldMethod::Exhaustive
+            ? ", manifold exhaustive (the first implementation)"
+        : m.options.manifold == ManifoldMethod::Validate
+            ? ", manifold validated against full enumeration every step"
+            : "")
+    << "; " << resolveThreads(m.options.threads) << " thread(s)"
+    << (m.options.threads == 0 ? " (every core, or OMP_NUM_THREADS)" : "") << "\nstages:";
   for (StageKind s : sc.stages) {
     o << " " << stageName(s);
     if (s == StageKind::Fill) {

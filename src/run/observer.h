@@ -9,7 +9,9 @@
 #include <vector>
 
 #include "core/model.h"
+#include "core/profile.h"
 #include "core/state.h"
+#include "scene/scene.h"
 
 namespace facet {
 
@@ -42,6 +44,10 @@ struct RunOptions {
   double progress_every = 2.0;  // wall-clock seconds between progress lines
   const std::atomic<bool>* stop = nullptr;  // set by Ctrl-C: stop cleanly, write what exists
   std::vector<RunObserver*> observers;      // not owned; their wall time is render_wall
+  bool profile = false;                     // time the step's stages (RunResult::stages[k].profile)
+  // Called with the state at the end of each stage that completes (a benchmark keeps the
+  // settled packing).
+  std::function<void(StageKind, const State&)> stage_done;
 };
 
 }  // namespace facet

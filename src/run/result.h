@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "core/profile.h"
 #include "run/measure.h"
 #include "scene/scene.h"
 
@@ -32,6 +33,7 @@ struct StageStat {
   StageKind stage = StageKind::Run;
   long steps = 0;
   double sim_time = 0, wall_time = 0;  // (s)
+  Profile profile;                     // the step's stages (with RunOptions::profile)
 };
 
 struct RunResult {

@@ -101,7 +101,7 @@ class Runner {
         progress_(o.progress_every, [this](const std::string& line) { say(line); }) {
     r_.dt = b.model.options.dt;
     r_.particles = static_cast<int>(b.particles.size());
-    sim_.setProfiling(false);
+    sim_.setProfiling(o.profile);
     if (measure_.active()) observers_.push_back({&measure_, 0, false});
     for (RunObserver* obs : o.observers) observers_.push_back({obs, 0, true});
     if (sc.output.snapshot_interval > 0 && !o.out_dir.empty())
@@ -121,9 +121,13 @@ class Runner {
         stage_t0_ = sim_.state().time;
         const auto w0 = Clock::now();
         const long s0 = r_.steps;
+        sim_.resetProfile();
         runStage(stage);
-        r_.stages.push_back({stage, r_.steps - s0, sim_.state().time - stage_t0_, since(w0)});
+        r_.stages.push_back(
+            {stage, r_.steps - s0, sim_.state().time - stage_t0_, since(w0), sim_.profile()});
         info_.stage_done = stageName(stage);
+        if (opt_.stage_done && r_.outcome == Outcome::Complete)
+          opt_.stage_done(stage, sim_.state());
         if (stage == StageKind::Settle && !opt_.out_dir.empty())
           writeSnapshot(opt_.out_dir + "/settled.facet", sim_.state(), snapshotInfo());
         if (r_.outcome != Outcome::Complete) break;  // blocked or out of time: it ends here

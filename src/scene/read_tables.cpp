@@ -44,8 +44,12 @@ class TableReader {
   void sceneTable() {
     if (const toml::table* t = subTable(root, "scene", f)) {
       Reader r(*t, "scene", f);
-      r.known({"name", "seed", "dimension", "dt", "steps_per_contact", "gravity", "stages"});
+      r.known(
+          {"name", "seed", "dimension", "dt", "steps_per_contact", "gravity", "stages", "threads"});
       sc.name = r.text("name", fs::path(path).stem().string());
+      sc.options.threads = static_cast<int>(r.integer("threads", 0, 0));
+      if (sc.options.threads > 1024)
+        r.fail("threads", "expected a thread count from 1 to 1024, or 0 for every core");
       sc.seed = static_cast<uint64_t>(r.integer("seed", 1, 0));
       const long dim = r.integer("dimension", 3, 2);
       if (dim != 2 && dim != 3) r.fail("dimension", "expected 2 or 3");
@@ -88,7 +92,11 @@ class TableReader {
     if (const toml::table* t = subTable(root, "method", f)) {
       Reader r(*t, "method", f);
       r.known({"patch_law", "friction", "max_overlap_fraction", "broadphase_margin",
-               "contact_points", "allow_unstable", "max_step_fraction"});
+               "contact_points", "allow_unstable", "max_step_fraction", "manifold"});
+      const std::string mf = r.text("manifold", "coherent", {"coherent", "exhaustive", "validate"});
+      sc.options.manifold = mf == "coherent"     ? ManifoldMethod::Coherent
+                            : mf == "exhaustive" ? ManifoldMethod::Exhaustive
+                                                 : ManifoldMethod::Validate;
       sc.options.single_point =
           r.text("contact_points", "patch", {"patch", "deepest"}) == "deepest";
       sc.options.allow_unstable = r.flag("allow_unstable", false);

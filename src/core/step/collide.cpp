@@ -4,25 +4,28 @@
 // Bullet's GJK) and then their exact manifold (collision/exact_manifold.h).
 #include <algorithm>
 #include <sstream>
+#include <stdexcept>
 
 #include "collision/collision_world.h"
 #include "collision/exact_manifold.h"
 #include "collision/sphere_contacts.h"
 #include "core/bodies.h"
+#include "core/parallel.h"
 #include "core/step/stages.h"
 #include "core/workspace.h"
 
 namespace facet {
 namespace {
 
-// The contacts of one pair, appended to ws.points (and ws.pairs when there are any). `dir`
-// guides a rounded polyhedron pair's manifold (a -> b).
+// The contacts of one pair, appended to `points` (and `pairs` when there are any). `dir`
+// guides a rounded polyhedron pair's manifold (a -> b). Reads ws.posed() only for bodies
+// already posed this step when called from the parallel manifold loop.
 void detectPair(const Model& model, const State& state, Workspace& ws, int a, int b,
-                const Vec3* dir) {
+                const Vec3* dir, std::vector<ContactPoint>& points, std::vector<ContactPair>& pairs,
+                double* gap = nullptr) {
   const Shape& sa = model.shapes[model.bodies[a].shape];
   const Shape& sb = model.shapes[model.bodies[b].shape];
   const double reach = model.cohesionReach();
-  std::vector<ContactPoint>& points = ws.points;
   const int first = static_cast<int>(points.size());
   ContactPoint c;
   auto planeOf = [&](int i, Vec3& m, double& off) {
@@ -57,7 +60,11 @@ void detectPair(const Model& model, const State& state, Workspace& ws, int a, in
       sharpPairContacts(A, B, points);
     } else {
       const Vec3 n = dir ? *dir : Vec3(state.x[b] - state.x[a]);
-      roundedPairContacts(A, B, n.squaredNorm() > 0 ? n : Vec3::UnitZ(), reach, points);
+      const Vec3 nn = n.squaredNorm() > 0 ? n : Vec3::UnitZ();
+      if (model.options.manifold == ManifoldMethod::Exhaustive)
+        roundedPairContactsReference(A, B, nn, reach, points);
+      else
+        roundedPairContacts(A, B, nn, reach, points, gap);
     }
   }
   if (model.options.single_point && static_cast<int>(points.size()) - first > 1) {
@@ -69,7 +76,7 @@ void detectPair(const Model& model, const State& state, Workspace& ws, int a, in
   }
   const int count = static_cast<int>(points.size()) - first;
   if (count == 0) return;
-  ws.pairs.push_back({a, b, first, count});
+  pairs.push_back({a, b, first, count});
   // The overlap guard: deeper than a fraction of the smaller body, or rounded cores that
   // intersect, means the step is too long for the stiffness.
   const double limit =
@@ -94,8 +101,69 @@ void detectPair(const Model& model, const State& state, Workspace& ws, int a, in
   }
 }
 
+// ManifoldMethod::Validate: the pair's points (points[first..], count) against full
+// enumeration (every vertex, every edge pair, no slab): the same features, points and depths
+// within 1e-12 m, normals within 1e-12. Throws std::logic_error naming the difference.
+void validatePair(const Model& model, const State& state, Workspace& ws, int a, int b,
+                  const ContactPoint* pts, int count) {
+  const Shape& sa = model.shapes[model.bodies[a].shape];
+  const Shape& sb = model.shapes[model.bodies[b].shape];
+  if (sa.sweep_radius == 0 && sb.sweep_radius == 0) return;  // sharp pairs: one method
+  std::vector<ContactPoint> ref;
+  roundedPairContactsReference(ws.posed(model, state, a), ws.posed(model, state, b), Vec3::UnitZ(),
+                               model.cohesionReach(), ref, false);
+  std::vector<ContactPoint> got(pts, pts + count);
+  if (model.options.single_point && ref.size() > 1) {
+    size_t deep = 0;
+    for (size_t k = 1; k < ref.size(); ++k)
+      if (ref[k].depth > ref[deep].depth) deep = k;
+    ref = {ref[deep]};
+  }
+  auto byKey = [](const ContactPoint& p, const ContactPoint& q) { return p.key < q.key; };
+  std::sort(ref.begin(), ref.end(), byKey);
+  std::sort(got.begin(), got.end(), byKey);
+  std::ostringstream s;
+  s << "manifold validation, step " << state.step << ", bodies " << a << " and " << b << ": ";
+  if (ref.size() != got.size()) {
+    s << got.size() << " points, full enumeration finds " << ref.size();
+    throw std::logic_error(s.str());
+  }
+  for (size_t k = 0; k < ref.size(); ++k) {
+    const double dp = (ref[k].point - got[k].point).norm();
+    const double dd = std::abs(ref[k].depth - got[k].depth);
+    const double dn = (ref[k].normal - got[k].normal).norm();
+    if (ref[k].key != got[k].key || dp > 1e-12 || dd > 1e-12 || dn > 1e-12) {
+      s << "feature " << got[k].key << " against " << ref[k].key << ", point off by " << dp
+        << " m, depth by " << dd << " m, normal by " << dn;
+      throw std::logic_error(s.str());
+    }
+  }
+}
+
 void broadphase(const State& state, Workspace& ws) {
   ws.collision->candidatePairs(state.x, state.q, state.step == 0, ws.candidates);
+}
+
+// Adds to each body's travel a bound on how far any of its points moved since the last
+// collide stage: |dx| + 2 |sin(theta / 2)| r, the chord of the rotation dq at the bounding
+// radius r. From the poses themselves, so a pose set between steps counts too.
+void updateTravel(const Model& model, const State& state, Workspace& ws) {
+  for (size_t i = 0; i < model.bodies.size(); ++i) {
+    const Quat dq = state.q[i] * ws.travel_q[i].conjugate();
+    const double r = model.shapes[model.bodies[i].shape].bounding_radius;
+    ws.travel[i] += (state.x[i] - ws.travel_x[i]).norm() + 2 * dq.vec().norm() * r;
+    ws.travel_x[i] = state.x[i];
+    ws.travel_q[i] = state.q[i];
+  }
+}
+
+// The skip test: the pair was measured apart and has not moved enough since to touch. The
+// margin (1e-9 m and 1e-12 of the travels) covers the rounding of the sums.
+bool cannotTouchYet(const Workspace& ws, int a, int b, uint64_t key) {
+  const auto it = ws.skip_until.find(key);
+  if (it == ws.skip_until.end()) return false;
+  const double moved = ws.travel[a] + ws.travel[b];
+  return moved + 1e-9 + 1e-12 * moved < it->second;
 }
 
 // Spheres and planes get their contacts here; polyhedron pairs a direction, for the manifold.
@@ -104,6 +172,8 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
   const double reach = model.cohesionReach();
   ws.polyhedron_pairs.clear();
   ws.directions.clear();
+  ws.next_normal.clear();
+  ws.next_skip_until.clear();
   for (const auto& [a, b] : ws.candidates) {
     const Body& ba = model.bodies[a];
     const Body& bb = model.bodies[b];
@@ -118,11 +188,18 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
     if (sa.type == ShapeType::Polyhedron && sb.type == ShapeType::Polyhedron) {
       Vec3 n;
       double dist;
+      const uint64_t key = historyKey(a, b, 0);
       if (sa.sweep_radius == 0 && sb.sweep_radius == 0) {
         n = Vec3::Zero();
-      } else if (auto it = state.contact_normal.find(historyKey(a, b, 0));
-                 it != state.contact_normal.end()) {
+      } else if (auto it = state.contact_normal.find(key); it != state.contact_normal.end()) {
         n = it->second;
+        if (ws.skip_separated && cannotTouchYet(ws, a, b, key)) {
+          ws.next_normal[key] = n;  // as its manifold would: no contact, the same direction
+          ws.next_skip_until[key] = ws.skip_until[key];
+          if (model.options.manifold == ManifoldMethod::Validate)
+            validatePair(model, state, ws, a, b, nullptr, 0);
+          continue;
+        }
       } else if (!ws.collision->gjkDirection(a, b, state.x[a], state.q[a], state.x[b], state.q[b],
                                              n, dist)) {
         n = state.x[b] - state.x[a];
@@ -131,7 +208,7 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
       ws.directions.push_back(n);
       continue;
     }
-    detectPair(model, state, ws, a, b, nullptr);
+    detectPair(model, state, ws, a, b, nullptr, ws.points, ws.pairs);
   }
   // Planes (half-spaces) against every particle: a bounding-sphere test.
   for (int p : model.planes()) {
@@ -143,30 +220,70 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
       if (!moves(model, state, i)) continue;
       if (m.dot(state.x[i]) - off >= model.shapes[model.bodies[i].shape].bounding_radius + reach)
         continue;
-      detectPair(model, state, ws, static_cast<int>(i), p, nullptr);
+      detectPair(model, state, ws, static_cast<int>(i), p, nullptr, ws.points, ws.pairs);
     }
   }
 }
 
-// Exact manifolds of the polyhedron pairs. Keeps a direction for every close pair (GJK's, or
-// the deepest point's normal when in contact), so a pair pays for GJK once, not every step
-// it stays close.
+// Exact manifolds of the polyhedron pairs, in parallel blocks (core/parallel.h): each block
+// appends to its own lists, joined afterwards in pair order. Keeps a direction for every
+// close pair (GJK's, or the deepest point's normal when in contact), so a pair pays for GJK
+// once, not every step it stays close, and the gap of a pair found apart (cannotTouchYet).
 void manifold(const Model& model, State& state, Workspace& ws) {
-  ws.next_normal.clear();
-  for (size_t k = 0; k < ws.polyhedron_pairs.size(); ++k) {
-    const auto [a, b] = ws.polyhedron_pairs[k];
-    const size_t before = ws.pairs.size();
-    detectPair(model, state, ws, a, b, &ws.directions[k]);
-    ws.next_normal[historyKey(a, b, 0)] = ws.directions[k];
-    if (ws.pairs.size() > before) {
-      const ContactPair& cp = ws.pairs.back();
+  const auto& todo = ws.polyhedron_pairs;
+  for (const auto& [a, b] : todo) ws.posed(model, state, a), ws.posed(model, state, b);
+  ws.gaps.assign(todo.size(), 0.0);
+  int blocks = 1;
+  if (ws.block_points.size() < static_cast<size_t>(ws.threads)) {
+    ws.block_points.resize(ws.threads);
+    ws.block_pairs.resize(ws.threads);
+  }
+  forBlocks(
+      ws.threads, todo.size(),
+      [&](size_t begin, size_t end, int k) {
+        std::vector<ContactPoint>& points = ws.block_points[k];
+        std::vector<ContactPair>& pairs = ws.block_pairs[k];
+        points.clear();
+        pairs.clear();
+        for (size_t i = begin; i < end; ++i) {
+          const auto [a, b] = todo[i];
+          const size_t before = pairs.size();
+          detectPair(model, state, ws, a, b, &ws.directions[i], points, pairs, &ws.gaps[i]);
+          if (model.options.manifold == ManifoldMethod::Validate) {
+            const bool any = pairs.size() > before;
+            validatePair(model, state, ws, a, b, any ? &points[pairs.back().first] : nullptr,
+                         any ? pairs.back().count : 0);
+          }
+        }
+      },
+      &blocks);
+  const size_t first_pair = ws.pairs.size();
+  for (int k = 0; k < blocks; ++k) {
+    const int offset = static_cast<int>(ws.points.size());
+    ws.points.insert(ws.points.end(), ws.block_points[k].begin(), ws.block_points[k].end());
+    for (ContactPair cp : ws.block_pairs[k]) {
+      cp.first += offset;
+      ws.pairs.push_back(cp);
+    }
+  }
+  // Directions and gaps, in pair order; the pairs with contacts appear in the same order.
+  size_t next = first_pair;
+  for (size_t i = 0; i < todo.size(); ++i) {
+    const auto [a, b] = todo[i];
+    const uint64_t key = historyKey(a, b, 0);
+    if (next < ws.pairs.size() && ws.pairs[next].a == a && ws.pairs[next].b == b) {
+      const ContactPair& cp = ws.pairs[next++];
       int deep = cp.first;
-      for (int i = cp.first; i < cp.first + cp.count; ++i)
-        if (ws.points[i].depth > ws.points[deep].depth) deep = i;
-      ws.next_normal[historyKey(cp.a, cp.b, 0)] = ws.points[deep].normal;
+      for (int j = cp.first; j < cp.first + cp.count; ++j)
+        if (ws.points[j].depth > ws.points[deep].depth) deep = j;
+      ws.next_normal[key] = ws.points[deep].normal;
+    } else {
+      ws.next_normal[key] = ws.directions[i];
+      if (ws.gaps[i] > 0) ws.next_skip_until[key] = ws.travel[a] + ws.travel[b] + ws.gaps[i];
     }
   }
   state.contact_normal.swap(ws.next_normal);
+  ws.skip_until.swap(ws.next_skip_until);
 }
 
 }  // namespace
@@ -178,6 +295,7 @@ void collide(const Model& model, State& state, Workspace& ws, Profile* profile) 
   {
     StageTimer t(profile, Stage::Broadphase);
     broadphase(state, ws);
+    updateTravel(model, state, ws);
   }
   {
     StageTimer t(profile, Stage::Narrowphase);

@@ -1,0 +1,193 @@
+// The fast paths of the collide stage give the contacts that full enumeration gives: the
+// coherent manifold (a slab along the pair's last direction), the pairs skipped while they
+// cannot touch yet, and the parallel loops (the same bits on 1 and 2 threads).
+#include <algorithm>
+#include <atomic>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "bench/scenarios.h"
+#include "collision/exact_manifold.h"
+#include "core/simulator.h"
+#include "core/state.h"
+#include "run/runner.h"
+
+using namespace facet;
+
+namespace {
+
+// Every pair of rounded polyhedra of the simulator's state by full enumeration (every vertex
+// against the whole other core, every pair of edges; no broadphase, no slab, no skipping),
+// keyed by (a, b) with a < b, points sorted by feature key.
+std::map<std::pair<int, int>, std::vector<ContactPoint>> fullEnumeration(const Simulator& sim) {
+  const Model& m = sim.model();
+  const State& st = sim.state();
+  std::vector<PosedPolyhedron> posed(m.bodies.size());
+  std::vector<int> poly;
+  for (size_t i = 0; i < m.bodies.size(); ++i) {
+    const Shape& s = m.shapes[m.bodies[i].shape];
+    if (s.type != ShapeType::Polyhedron || !st.active[i]) continue;
+    posePolyhedron(s.core, s.sweep_radius, st.q[i], st.x[i], posed[i]);
+    posed[i].thin = s.thin;
+    poly.push_back(static_cast<int>(i));
+  }
+  std::map<std::pair<int, int>, std::vector<ContactPoint>> out;
+  for (size_t u = 0; u < poly.size(); ++u)
+    for (size_t v = u + 1; v < poly.size(); ++v) {
+      const int a = poly[u], b = poly[v];
+      if (m.bodies[a].mobility != Mobility::Dynamic && m.bodies[b].mobility != Mobility::Dynamic)
+        continue;
+      // Bounding spheres (they hold the rounded shapes) farther apart than the reach: no
+      // point can be within it.
+      const double r = m.shapes[m.bodies[a].shape].bounding_radius +
+                       m.shapes[m.bodies[b].shape].bounding_radius + m.cohesionReach();
+      if ((st.x[a] - st.x[b]).norm() > r) continue;
+      std::vector<ContactPoint> pts;
+      roundedPairContactsReference(posed[a], posed[b], Vec3::UnitZ(), m.cohesionReach(), pts,
+                                   false);
+      if (pts.empty()) continue;
+      std::sort(pts.begin(), pts.end(),
+                [](const ContactPoint& p, const ContactPoint& q) { return p.key < q.key; });
+      out[{a, b}] = pts;
+    }
+  return out;
+}
+
+// The bench heap's 322 dice on their grid, each layer thrown down 0.3 m/s faster than the one
+// below it: the layers meet within a few thousand steps, in contacts that open, slide and
+// close (the hard case for anything that reuses the last step's answer).
+int thrownHeap(Model& m, int threads = 0, ManifoldMethod method = ManifoldMethod::Coherent) {
+  const int first = buildDiceHeap(m, 1);
+  m.options.threads = threads;
+  m.options.manifold = method;
+  m.finalize();
+  return first;
+}
+void throwHeap(Simulator& sim, int first) {
+  placeOnGrid(sim, first, 0.10, 0.10, 0.027, 0.002, 7);
+  for (int i = first; i < static_cast<int>(sim.model().bodies.size()); ++i) {
+    const double layer = std::floor((sim.state().x[i].z() - 0.002) / 0.027);
+    sim.setVelocity(i, Vec3(0, 0, -0.3 * (layer + 1)));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("coherent manifolds and skipped pairs equal full enumeration every step of a heap",
+          "[coherence]") {
+  Model m;
+  const int first = thrownHeap(m);
+  REQUIRE(m.options.manifold == ManifoldMethod::Coherent);
+  Simulator sim(m);
+  throwHeap(sim, first);
+  for (int k = 0; k < 2000; ++k) sim.step();
+  long compared_pairs = 0, compared_points = 0;
+  double worst_point = 0, worst_depth = 0;
+  for (int k = 0; k < 2000; ++k) {
+    sim.step();
+    const auto ref = fullEnumeration(sim);
+    std::map<std::pair<int, int>, std::vector<ContactPoint>> got;
+    for (const ContactPair& cp : sim.contactPairs()) {
+      const Shape& sa = m.shapes[m.bodies[cp.a].shape];
+      const Shape& sb = m.shapes[m.bodies[cp.b].shape];
+      if (sa.type != ShapeType::Polyhedron || sb.type != ShapeType::Polyhedron) continue;
+      std::vector<ContactPoint> pts(sim.contactPoints().begin() + cp.first,
+                                    sim.contactPoints().begin() + cp.first + cp.count);
+      std::sort(pts.begin(), pts.end(),
+                [](const ContactPoint& p, const ContactPoint& q) { return p.key < q.key; });
+      got[{cp.a, cp.b}] = pts;
+    }
+    INFO("step " << sim.state().step);
+    REQUIRE(got.size() == ref.size());
+    for (const auto& [pair, pts] : ref) {
+      INFO("bodies " << pair.first << " and " << pair.second);
+      const auto it = got.find(pair);
+      REQUIRE(it != got.end());
+      REQUIRE(it->second.size() == pts.size());
+      for (size_t j = 0; j < pts.size(); ++j) {
+        REQUIRE(it->second[j].key == pts[j].key);
+        worst_point = std::max(worst_point, (it->second[j].point - pts[j].point).norm());
+        worst_depth = std::max(worst_depth, std::abs(it->second[j].depth - pts[j].depth));
+        REQUIRE((it->second[j].normal - pts[j].normal).norm() < 1e-12);
+      }
+      ++compared_pairs;
+      compared_points += static_cast<long>(pts.size());
+    }
+  }
+  std::printf(
+      "coherence: %ld pairs, %ld points compared over 2000 steps; worst point %.3g m, "
+      "depth %.3g m\n",
+      compared_pairs, compared_points, worst_point, worst_depth);
+  CHECK(worst_point <= 1e-12);
+  CHECK(worst_depth <= 1e-12);
+  CHECK(compared_pairs > 2000 * 30);  // a heap in contact, not a test of empty lists
+}
+
+TEST_CASE("the manifold validation mode finds no difference on a settling heap", "[coherence]") {
+  Model m;
+  const int first = thrownHeap(m, 0, ManifoldMethod::Validate);
+  Simulator sim(m);
+  throwHeap(sim, first);
+  long pairs = 0;
+  for (int k = 0; k < 3000; ++k) {
+    REQUIRE_NOTHROW(sim.step());
+    pairs += static_cast<long>(sim.contactPairs().size());
+  }
+  CHECK(pairs > 15000);  // pairs in contact, summed over the steps
+}
+
+namespace {
+
+// The state hash after `steps` steps of the main job (scenes/demo.toml) on `threads` threads.
+uint64_t demoHash(int threads, long steps) {
+  const Scene sc =
+      loadScene(FACET_SOURCE_DIR "/scenes/demo.toml", {"scene.threads=" + std::to_string(threads)});
+  BuiltScene b;
+  buildScene(sc, b);
+  REQUIRE(b.model.options.threads == threads);
+  std::atomic<bool> stop{false};
+  uint64_t h = 0;
+  RunOptions o;
+  o.stop = &stop;
+  Probe probe(0, [&](const Model&, const State& st) {
+    if (st.step != steps) return;
+    h = stateHash(st);
+    stop = true;
+  });
+  o.observers.push_back(&probe);
+  runScene(sc, b, o);
+  return h;
+}
+
+}  // namespace
+
+TEST_CASE("the main job's state after 0.2 s is the same bits on 1 and 2 threads",
+          "[coherence][threads]") {
+  const Scene sc = loadScene(FACET_SOURCE_DIR "/scenes/demo.toml");
+  BuiltScene b;
+  buildScene(sc, b);
+  const long steps = std::lround(0.2 / b.model.options.dt);
+  const uint64_t one = demoHash(1, steps), two = demoHash(2, steps);
+  std::printf("demo hash after 0.2 s: 0x%016llx (1 thread), 0x%016llx (2 threads)\n",
+              static_cast<unsigned long long>(one), static_cast<unsigned long long>(two));
+  CHECK(one != 0);
+  CHECK(one == two);
+}
+
+TEST_CASE("a heap in contact is the same bits whatever the thread count (1 to 3)",
+          "[coherence][threads]") {
+  auto run = [](int threads) {
+    Model m;
+    const int first = thrownHeap(m, threads);
+    Simulator sim(m);
+    throwHeap(sim, first);
+    for (int k = 0; k < 5000; ++k) sim.step();
+    return std::make_pair(stateHash(sim.state()), sim.contactPoints().size());
+  };
+  const auto one = run(1), two = run(2), three = run(3);
+  CHECK(one.second > 200);  // contact points in the last step
+  CHECK(one.first == two.first);
+  CHECK(one.first == three.first);
+}
