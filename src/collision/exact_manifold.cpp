@@ -198,12 +198,33 @@ void candidateEdges(const PosedPolyhedron& P, const std::vector<char>& cand,
   }
 }
 
+// The edge-edge contact of edges i of A (from p1 along d1, a = |d1|^2) and j of B: where the
+// closest points of the two lines are interior to both and closer than R.
+inline void edgeEdge(const PosedPolyhedron& A, const PosedPolyhedron& B, double R, int i,
+                     const Vec3& p1, const Vec3& d1, double a, int j, const Vec3& p2,
+                     const Vec3& d2, double e, std::vector<ContactPoint>& out) {
+  const double b = d1.dot(d2);
+  const double denom = a * e - b * b;
+  if (denom <= 1e-12 * a * e) return;  // parallel: covered by the vertex tests
+  const Vec3 r = p1 - p2;
+  const double c = d1.dot(r), f = d2.dot(r);
+  const double s = (b * f - c * e) / denom;
+  const double t = (a * f - b * c) / denom;
+  if (!(s > 0 && s < 1 && t > 0 && t < 1)) return;
+  const Vec3 c1 = p1 + s * d1, c2 = p2 + t * d2;
+  const double dist = (c2 - c1).norm();
+  if (dist >= R || dist <= 1e-15) return;
+  emit(out, c1, c2, dist, A.radius, B.radius, featureKey(FeatureKind::EdgeEdge, i, j));
+}
+
 }  // namespace
 
 int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, const Vec3& n_hint,
-                        double extra, std::vector<ContactPoint>& out, double* gap) {
+                        double extra, std::vector<ContactPoint>& out, double* gap,
+                        const EdgeList* reuse, EdgeShortlist* fresh) {
   thread_local PairScratch S;
   const size_t start = out.size();
+  if (fresh) fresh->valid_for = -1;  // no shortlist unless the edge search runs
   const double R = A.radius + B.radius + extra;
   const Vec3 n = n_hint.normalized();
   const int nva = static_cast<int>(A.verts.size()), nvb = static_cast<int>(B.verts.size());
@@ -262,36 +283,56 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
     }
     emit(out, q, B.verts[j], d, A.radius, B.radius, featureKey(FeatureKind::VertexB, j, 0));
   }
-  // Edge-edge pairs with interior closest points. Two edges whose boxes, or whose intervals
-  // along n, are more than R apart cannot be that close (a margin of 1e-9 R keeps the
-  // rejection conservative under rounding); the rest get the closest-point test.
+  // Edge-edge pairs with interior closest points.
+  if (reuse) {
+    for (int k = 0; k < reuse->count; ++k) {
+      const int i = static_cast<int>(reuse->pairs[k] >> 16), j = reuse->pairs[k] & 0xFFFF;
+      const PolyEdge& ea = A.core->edges()[i];
+      const PolyEdge& eb = B.core->edges()[j];
+      const Vec3 d1 = A.verts[ea.b] - A.verts[ea.a], d2 = B.verts[eb.b] - B.verts[eb.a];
+      edgeEdge(A, B, R, i, A.verts[ea.a], d1, d1.squaredNorm(), j, B.verts[eb.a], d2,
+               d2.squaredNorm(), out);
+    }
+    return static_cast<int>(out.size() - start);
+  }
+  // The search: edges with an end in the slab (wider by the shortlist's margin when one is
+  // made). Two edges whose boxes, or whose intervals along n, are more than R apart cannot
+  // be that close (a margin of 1e-9 R keeps the rejection conservative under rounding); the
+  // rest get the closest-point test.
+  const double L = fresh ? kShortlistMargin : 0.0;
+  if (fresh) {
+    fresh->pairs.clear();
+    double g = kInf;  // the nearest excluded vertex, beyond R
+    for (int i = 0; i < nva; ++i) {
+      S.candA[i] = S.projA[i] >= loA - L;
+      if (!S.candA[i]) g = std::min(g, loA - S.projA[i]);
+    }
+    for (int j = 0; j < nvb; ++j) {
+      S.candB[j] = S.projB[j] <= hiB + L;
+      if (!S.candB[j]) g = std::min(g, S.projB[j] - hiB);
+    }
+    fresh->valid_for = g;
+  }
   candidateEdges(A, S.candA, S.projA, S.edgesA);
   candidateEdges(B, S.candB, S.projB, S.edgesB);
+  const double RL = Rm + L;
   for (const PairScratch::Edge& E1 : S.edgesA) {
-    const Vec3& p1 = E1.p;
-    const Vec3& d1 = E1.d;
-    const double a = E1.len2;
     for (const PairScratch::Edge& E2 : S.edgesB) {
       // One branch for the seven tests (| not ||: most pairs pass them all).
-      if ((E2.pmin - E1.pmax > Rm) | (E1.lo.x() - E2.hi.x() > Rm) | (E2.lo.x() - E1.hi.x() > Rm) |
-          (E1.lo.y() - E2.hi.y() > Rm) | (E2.lo.y() - E1.hi.y() > Rm) |
-          (E1.lo.z() - E2.hi.z() > Rm) | (E2.lo.z() - E1.hi.z() > Rm))
+      if ((E2.pmin - E1.pmax > RL) | (E1.lo.x() - E2.hi.x() > RL) | (E2.lo.x() - E1.hi.x() > RL) |
+          (E1.lo.y() - E2.hi.y() > RL) | (E2.lo.y() - E1.hi.y() > RL) |
+          (E1.lo.z() - E2.hi.z() > RL) | (E2.lo.z() - E1.hi.z() > RL)) {
+        if (fresh) {
+          const double sep =
+              std::max({E2.pmin - E1.pmax, E1.lo.x() - E2.hi.x(), E2.lo.x() - E1.hi.x(),
+                        E1.lo.y() - E2.hi.y(), E2.lo.y() - E1.hi.y(), E1.lo.z() - E2.hi.z(),
+                        E2.lo.z() - E1.hi.z()});
+          fresh->valid_for = std::min(fresh->valid_for, sep - Rm);
+        }
         continue;
-      const Vec3& p2 = E2.p;
-      const Vec3& d2 = E2.d;
-      const double e = E2.len2, b = d1.dot(d2);
-      const double denom = a * e - b * b;
-      if (denom <= 1e-12 * a * e) continue;  // parallel: covered by the vertex tests
-      const Vec3 r = p1 - p2;
-      const double c = d1.dot(r), f = d2.dot(r);
-      const double s = (b * f - c * e) / denom;
-      const double t = (a * f - b * c) / denom;
-      if (!(s > 0 && s < 1 && t > 0 && t < 1)) continue;
-      const Vec3 c1 = p1 + s * d1, c2 = p2 + t * d2;
-      const double dist = (c2 - c1).norm();
-      if (dist >= R || dist <= 1e-15) continue;
-      emit(out, c1, c2, dist, A.radius, B.radius,
-           featureKey(FeatureKind::EdgeEdge, E1.index, E2.index));
+      }
+      if (fresh) fresh->pairs.push_back(static_cast<uint32_t>(E1.index) << 16 | E2.index);
+      edgeEdge(A, B, R, E1.index, E1.p, E1.d, E1.len2, E2.index, E2.p, E2.d, E2.len2, out);
     }
   }
   return static_cast<int>(out.size() - start);

@@ -20,8 +20,24 @@ double closestOnCore(const PosedPolyhedron& P, const Vec3& p, Vec3& q, int& kind
 // When `gap` is given it receives a lower bound (m) on how far the rounded surfaces are
 // apart beyond `extra`: > 0 only when the slab along n already separates the pair (no
 // points), 0 otherwise. A pair cannot touch before its bodies have moved that far.
+//
+// Edge shortlists carry the edge-edge search across steps. With `fresh`, the search runs in
+// a slab wider by kShortlistMargin and writes the edge pairs that pass its box tests with
+// that margin to spare, and how far (m) the two bodies may move relative to each other
+// before another pair could come within R. With `reuse` (a shortlist still valid), only its
+// pairs are tested: the same points, without the search.
+constexpr double kShortlistMargin = 5e-4;  // (m)
+struct EdgeShortlist {
+  std::vector<uint32_t> pairs;  // edge of A << 16 | edge of B, in that order
+  double valid_for = 0;         // (m) of summed travel of the two bodies
+};
+struct EdgeList {
+  const uint32_t* pairs = nullptr;
+  int count = 0;
+};
 int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, const Vec3& n_hint,
-                        double extra, std::vector<ContactPoint>& out, double* gap = nullptr);
+                        double extra, std::vector<ContactPoint>& out, double* gap = nullptr,
+                        const EdgeList* reuse = nullptr, EdgeShortlist* fresh = nullptr);
 
 // The same points by the first implementation (the baseline of `facet bench hopper`), or,
 // with slab = false, by full enumeration: every vertex against the whole other core and

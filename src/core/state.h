@@ -18,6 +18,11 @@ struct SpringHistory {
   int64_t last_step = -1;          // step at which the contact last existed
 };
 
+struct PairDirection {
+  uint64_t key = 0;  // historyKey(a, b, 0)
+  Vec3 normal = Vec3::Zero();
+};
+
 struct State {
   double time = 0;  // (s)
   int64_t step = 0;
@@ -42,9 +47,9 @@ struct State {
   // dropped at its end (the pair separated).
   std::unordered_map<uint64_t, SpringHistory> history;
   // Contact direction (unit, a -> b) of each rounded polyhedron pair that was close last
-  // step, keyed by historyKey(a, b, 0): the exact manifold is right for any direction, so
-  // last step's normal spares a GJK call.
-  std::unordered_map<uint64_t, Vec3> contact_normal;
+  // step, keyed by historyKey(a, b, 0) and sorted by key: the exact manifold is right for
+  // any direction, so last step's normal spares a GJK call.
+  std::vector<PairDirection> contact_normal;
   // The energy guard's books: the mechanical energy when forces were first computed, the
   // work moving walls have done on the particles, and the energy of particles inserted
   // since (J).

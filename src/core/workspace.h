@@ -9,13 +9,14 @@
 #include <vector>
 
 #include "collision/contact.h"
+#include "collision/exact_manifold.h"
+#include "core/state.h"
 #include "geometry/types.h"
 
 namespace facet {
 
 class CollisionWorld;
 class Model;
-struct State;
 
 struct SpringHistory;
 
@@ -39,19 +40,37 @@ struct Workspace {
   const PosedPolyhedron& posedNow(int i) const { return posed_cache[i]; }
 
   std::unique_ptr<CollisionWorld> collision;
-  std::vector<std::pair<int, int>> candidates;        // broadphase pairs (a < b)
-  std::vector<std::pair<int, int>> polyhedron_pairs;  // for the manifold stage
-  std::vector<Vec3> directions;                       // their contact directions (a -> b)
-  std::vector<double> gaps;                           // and gaps found (m), see below
-  std::unordered_map<uint64_t, Vec3> next_normal;     // becomes State::contact_normal
+  std::vector<std::pair<int, int>> candidates;  // broadphase pairs (a < b)
+  // Rounded polyhedron pairs close enough for a manifold, in candidate order (so by key),
+  // with their contact directions (a -> b); `skipped` ones cannot touch yet (below).
+  struct PolyPair {
+    int a, b;
+    Vec3 direction;
+    bool skipped;
+  };
+  std::vector<PolyPair> polyhedron_pairs;
+  std::vector<int> manifold_todo;          // indices of those not skipped
+  std::vector<double> gaps;                // the gap each found (m), see below
+  std::vector<PairDirection> next_normal;  // becomes State::contact_normal
   // Pairs that cannot touch yet. travel[i] (m) bounds how far any point of body i has moved
   // since the workspace was made (summed from the poses at each collide stage, kept in
   // travel_x, travel_q); a pair measured apart by a gap g when the two travels summed to T
-  // is skipped while they sum to less than T + g (skip_until, keyed like contact_normal).
+  // is skipped while they sum to less than T + g (skip_until, sorted by historyKey(a, b, 0)).
   std::vector<double> travel;
   std::vector<Vec3> travel_x;
   std::vector<Quat> travel_q;
-  std::unordered_map<uint64_t, double> skip_until, next_skip_until;
+  std::vector<std::pair<uint64_t, double>> skip_until, next_skip_until;
+  // Edge shortlists (collision/exact_manifold.h) of the pairs close last step, sorted by key:
+  // valid while the two travels sum to less than `until`; their edge pairs in the pool.
+  struct Shortlist {
+    uint64_t key;
+    double until;
+    int first, count;
+  };
+  std::vector<Shortlist> shortlists, next_shortlists;
+  std::vector<uint32_t> shortlist_pool, next_shortlist_pool;
+  std::vector<int> reuse_of;                 // per polyhedron pair: its shortlist, or -1
+  std::vector<EdgeShortlist> fresh_lists;    // per polyhedron pair: the one made this step
   bool skip_separated = true;                // false: every pair gets its manifold (the baseline)
   std::vector<ContactPair> pairs;            // this step's contacts ...
   std::vector<ContactPoint> points;          // ... and their points

@@ -1,5 +1,6 @@
 #include "io/snapshot.h"
 
+#include <algorithm>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -46,7 +47,7 @@ void writeSnapshot(const std::string& path, const State& s, const SnapshotInfo& 
   o << "normals " << s.contact_normal.size() << "\n";
   o << "# key nx ny nz\n";
   for (const auto& [key, n] : s.contact_normal)
-    o << key << " " << n.x() << " " << n.y() << " " << n.z() << "\n";
+    o << key << " " << n.x() << " " << n.y() << " " << n.z() << "\n";  // sorted by key
   o << "end\n";
   writeFileAtomic(path, o.str());
 }
@@ -148,8 +149,11 @@ State readSnapshot(const std::string& path, const Model& model, SnapshotInfo& in
       uint64_t key;
       Vec3 nrm;
       if (!vec(l >> key, nrm)) throw bad("expected a contact normal: key nx ny nz");
-      s.contact_normal[key] = nrm;
+      s.contact_normal.push_back({key, nrm});
     }
+    // Files before the sorted list kept the pairs in any order.
+    std::sort(s.contact_normal.begin(), s.contact_normal.end(),
+              [](const PairDirection& x, const PairDirection& y) { return x.key < y.key; });
   } else {
     // Version 1 saved neither the spins, the 2D inertia nor the energy books: derive them,
     // and take the energy guard's reference here, as a fresh start does.

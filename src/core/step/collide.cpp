@@ -22,7 +22,8 @@ namespace {
 // already posed this step when called from the parallel manifold loop.
 void detectPair(const Model& model, const State& state, Workspace& ws, int a, int b,
                 const Vec3* dir, std::vector<ContactPoint>& points, std::vector<ContactPair>& pairs,
-                double* gap = nullptr) {
+                double* gap = nullptr, const EdgeList* reuse = nullptr,
+                EdgeShortlist* fresh = nullptr) {
   const Shape& sa = model.shapes[model.bodies[a].shape];
   const Shape& sb = model.shapes[model.bodies[b].shape];
   const double reach = model.cohesionReach();
@@ -64,7 +65,7 @@ void detectPair(const Model& model, const State& state, Workspace& ws, int a, in
       if (model.options.manifold == ManifoldMethod::Exhaustive)
         roundedPairContactsReference(A, B, nn, reach, points);
       else
-        roundedPairContacts(A, B, nn, reach, points, gap);
+        roundedPairContacts(A, B, nn, reach, points, gap, reuse, fresh);
     }
   }
   if (model.options.single_point && static_cast<int>(points.size()) - first > 1) {
@@ -157,13 +158,31 @@ void updateTravel(const Model& model, const State& state, Workspace& ws) {
   }
 }
 
-// The skip test: the pair was measured apart and has not moved enough since to touch. The
-// margin (1e-9 m and 1e-12 of the travels) covers the rounding of the sums.
-bool cannotTouchYet(const Workspace& ws, int a, int b, uint64_t key) {
-  const auto it = ws.skip_until.find(key);
-  if (it == ws.skip_until.end()) return false;
+// A reader of a list sorted by key, for queries in ascending key order: each advance is
+// amortised O(1), where a hash map would hash and a search would halve every time.
+template <class Entry>
+class SortedCursor {
+ public:
+  explicit SortedCursor(const std::vector<Entry>& v) : v_(v) {}
+  const Entry* find(uint64_t key) {
+    while (i_ < v_.size() && keyOf(v_[i_]) < key) ++i_;
+    return i_ < v_.size() && keyOf(v_[i_]) == key ? &v_[i_] : nullptr;
+  }
+
+ private:
+  static uint64_t keyOf(const PairDirection& e) { return e.key; }
+  static uint64_t keyOf(const std::pair<uint64_t, double>& e) { return e.first; }
+  static uint64_t keyOf(const Workspace::Shortlist& e) { return e.key; }
+  const std::vector<Entry>& v_;
+  size_t i_ = 0;
+};
+
+// The skip test: the pair was measured apart and has not moved enough since to touch
+// (skip_until: the travels' sum at which it could). The margin (1e-9 m and 1e-12 of the
+// travels) covers the rounding of the sums.
+bool cannotTouchYet(const Workspace& ws, int a, int b, double skip_until) {
   const double moved = ws.travel[a] + ws.travel[b];
-  return moved + 1e-9 + 1e-12 * moved < it->second;
+  return moved + 1e-9 + 1e-12 * moved < skip_until;
 }
 
 // Spheres and planes get their contacts here; polyhedron pairs a direction, for the manifold.
@@ -171,9 +190,8 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
   const double time = state.time;
   const double reach = model.cohesionReach();
   ws.polyhedron_pairs.clear();
-  ws.directions.clear();
-  ws.next_normal.clear();
-  ws.next_skip_until.clear();
+  SortedCursor<PairDirection> normals(state.contact_normal);
+  SortedCursor<std::pair<uint64_t, double>> skips(ws.skip_until);
   for (const auto& [a, b] : ws.candidates) {
     const Body& ba = model.bodies[a];
     const Body& bb = model.bodies[b];
@@ -189,23 +207,20 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
       Vec3 n;
       double dist;
       const uint64_t key = historyKey(a, b, 0);
+      bool skipped = false;
       if (sa.sweep_radius == 0 && sb.sweep_radius == 0) {
         n = Vec3::Zero();
-      } else if (auto it = state.contact_normal.find(key); it != state.contact_normal.end()) {
-        n = it->second;
-        if (ws.skip_separated && cannotTouchYet(ws, a, b, key)) {
-          ws.next_normal[key] = n;  // as its manifold would: no contact, the same direction
-          ws.next_skip_until[key] = ws.skip_until[key];
-          if (model.options.manifold == ManifoldMethod::Validate)
-            validatePair(model, state, ws, a, b, nullptr, 0);
-          continue;
-        }
+      } else if (const PairDirection* last = normals.find(key)) {
+        n = last->normal;
+        const auto* skip = ws.skip_separated ? skips.find(key) : nullptr;
+        skipped = skip && cannotTouchYet(ws, a, b, skip->second);
+        if (skipped && model.options.manifold == ManifoldMethod::Validate)
+          validatePair(model, state, ws, a, b, nullptr, 0);
       } else if (!ws.collision->gjkDirection(a, b, state.x[a], state.q[a], state.x[b], state.q[b],
                                              n, dist)) {
         n = state.x[b] - state.x[a];
       }
-      ws.polyhedron_pairs.emplace_back(a, b);
-      ws.directions.push_back(n);
+      ws.polyhedron_pairs.push_back({a, b, n, skipped});
       continue;
     }
     detectPair(model, state, ws, a, b, nullptr, ws.points, ws.pairs);
@@ -225,14 +240,32 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
   }
 }
 
-// Exact manifolds of the polyhedron pairs, in parallel blocks (core/parallel.h): each block
-// appends to its own lists, joined afterwards in pair order. Keeps a direction for every
-// close pair (GJK's, or the deepest point's normal when in contact), so a pair pays for GJK
-// once, not every step it stays close, and the gap of a pair found apart (cannotTouchYet).
+// Exact manifolds of the polyhedron pairs not skipped, in parallel blocks (core/parallel.h):
+// each block appends to its own lists, joined afterwards in pair order. Keeps a direction
+// for every close pair (GJK's, or the deepest point's normal when in contact), so a pair
+// pays for GJK once, not every step it stays close, and the gap of a pair found apart.
 void manifold(const Model& model, State& state, Workspace& ws) {
-  const auto& todo = ws.polyhedron_pairs;
-  for (const auto& [a, b] : todo) ws.posed(model, state, a), ws.posed(model, state, b);
-  ws.gaps.assign(todo.size(), 0.0);
+  const auto& pp = ws.polyhedron_pairs;
+  auto& todo = ws.manifold_todo;
+  todo.clear();
+  for (size_t i = 0; i < pp.size(); ++i)
+    if (!pp[i].skipped) {
+      todo.push_back(static_cast<int>(i));
+      ws.posed(model, state, pp[i].a), ws.posed(model, state, pp[i].b);
+    }
+  ws.gaps.assign(pp.size(), 0.0);
+  // Shortlists still valid, found in key order; the others are made afresh.
+  const bool coherent = model.options.manifold != ManifoldMethod::Exhaustive;
+  ws.reuse_of.assign(pp.size(), -1);
+  if (ws.fresh_lists.size() < pp.size()) ws.fresh_lists.resize(pp.size());
+  if (coherent) {
+    SortedCursor<Workspace::Shortlist> lists(ws.shortlists);
+    for (int i : todo) {
+      const Workspace::Shortlist* l = lists.find(historyKey(pp[i].a, pp[i].b, 0));
+      if (l && cannotTouchYet(ws, pp[i].a, pp[i].b, l->until))
+        ws.reuse_of[i] = static_cast<int>(l - ws.shortlists.data());
+    }
+  }
   int blocks = 1;
   if (ws.block_points.size() < static_cast<size_t>(ws.threads)) {
     ws.block_points.resize(ws.threads);
@@ -245,10 +278,18 @@ void manifold(const Model& model, State& state, Workspace& ws) {
         std::vector<ContactPair>& pairs = ws.block_pairs[k];
         points.clear();
         pairs.clear();
-        for (size_t i = begin; i < end; ++i) {
-          const auto [a, b] = todo[i];
+        for (size_t t = begin; t < end; ++t) {
+          const int i = todo[t];
+          const int a = pp[i].a, b = pp[i].b;
           const size_t before = pairs.size();
-          detectPair(model, state, ws, a, b, &ws.directions[i], points, pairs, &ws.gaps[i]);
+          EdgeList reuse;
+          if (ws.reuse_of[i] >= 0) {
+            const Workspace::Shortlist& l = ws.shortlists[ws.reuse_of[i]];
+            reuse = {ws.shortlist_pool.data() + l.first, l.count};
+          }
+          detectPair(model, state, ws, a, b, &pp[i].direction, points, pairs, &ws.gaps[i],
+                     ws.reuse_of[i] >= 0 ? &reuse : nullptr,
+                     coherent && ws.reuse_of[i] < 0 ? &ws.fresh_lists[i] : nullptr);
           if (model.options.manifold == ManifoldMethod::Validate) {
             const bool any = pairs.size() > before;
             validatePair(model, state, ws, a, b, any ? &points[pairs.back().first] : nullptr,
@@ -266,24 +307,53 @@ void manifold(const Model& model, State& state, Workspace& ws) {
       ws.pairs.push_back(cp);
     }
   }
-  // Directions and gaps, in pair order; the pairs with contacts appear in the same order.
+  // Directions and gaps in pair order, which is key order, so the new lists come sorted; the
+  // pairs with contacts appear in the same order.
+  ws.next_normal.clear();
+  ws.next_skip_until.clear();
+  SortedCursor<std::pair<uint64_t, double>> skips(ws.skip_until);
   size_t next = first_pair;
-  for (size_t i = 0; i < todo.size(); ++i) {
-    const auto [a, b] = todo[i];
+  for (size_t i = 0; i < pp.size(); ++i) {
+    const int a = pp[i].a, b = pp[i].b;
     const uint64_t key = historyKey(a, b, 0);
-    if (next < ws.pairs.size() && ws.pairs[next].a == a && ws.pairs[next].b == b) {
+    if (pp[i].skipped) {  // as its manifold would: no contact, the same direction
+      ws.next_normal.push_back({key, pp[i].direction});
+      ws.next_skip_until.push_back(*skips.find(key));
+    } else if (next < ws.pairs.size() && ws.pairs[next].a == a && ws.pairs[next].b == b) {
       const ContactPair& cp = ws.pairs[next++];
       int deep = cp.first;
       for (int j = cp.first; j < cp.first + cp.count; ++j)
         if (ws.points[j].depth > ws.points[deep].depth) deep = j;
-      ws.next_normal[key] = ws.points[deep].normal;
+      ws.next_normal.push_back({key, ws.points[deep].normal});
     } else {
-      ws.next_normal[key] = ws.directions[i];
-      if (ws.gaps[i] > 0) ws.next_skip_until[key] = ws.travel[a] + ws.travel[b] + ws.gaps[i];
+      ws.next_normal.push_back({key, pp[i].direction});
+      if (ws.gaps[i] > 0)
+        ws.next_skip_until.push_back({key, ws.travel[a] + ws.travel[b] + ws.gaps[i]});
     }
   }
   state.contact_normal.swap(ws.next_normal);
   ws.skip_until.swap(ws.next_skip_until);
+  // The shortlists for the next step, in key order: the ones used, and the ones made.
+  ws.next_shortlists.clear();
+  ws.next_shortlist_pool.clear();
+  for (int i : todo) {
+    const uint64_t key = historyKey(pp[i].a, pp[i].b, 0);
+    const int first = static_cast<int>(ws.next_shortlist_pool.size());
+    if (ws.reuse_of[i] >= 0) {
+      const Workspace::Shortlist& l = ws.shortlists[ws.reuse_of[i]];
+      ws.next_shortlist_pool.insert(ws.next_shortlist_pool.end(),
+                                    ws.shortlist_pool.begin() + l.first,
+                                    ws.shortlist_pool.begin() + l.first + l.count);
+      ws.next_shortlists.push_back({key, l.until, first, l.count});
+    } else if (coherent && ws.fresh_lists[i].valid_for > 0) {
+      const EdgeShortlist& f = ws.fresh_lists[i];
+      ws.next_shortlist_pool.insert(ws.next_shortlist_pool.end(), f.pairs.begin(), f.pairs.end());
+      ws.next_shortlists.push_back({key, ws.travel[pp[i].a] + ws.travel[pp[i].b] + f.valid_for,
+                                    first, static_cast<int>(f.pairs.size())});
+    }
+  }
+  ws.shortlists.swap(ws.next_shortlists);
+  ws.shortlist_pool.swap(ws.next_shortlist_pool);
 }
 
 }  // namespace
