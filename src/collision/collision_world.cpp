@@ -41,7 +41,9 @@ struct CollisionWorld::Impl {
   btCollisionWorld world{&dispatcher, &broadphase, &config};
   std::vector<std::unique_ptr<btCollisionShape>> shapes;  // per model shape (null for planes)
   std::vector<std::unique_ptr<btCollisionObject>> objects;
-  std::vector<int> objectOf;  // body -> index in objects, -1 for planes
+  std::vector<int> objectOf;                   // body -> index in objects, -1 for planes
+  std::vector<std::pair<int, int>> unsorted;   // candidatePairs' scratch
+  std::vector<int> bucket_start, bucket_fill;  // per body a: where its pairs go
   btVoronoiSimplexSolver simplex;
   btGjkEpaPenetrationDepthSolver epa;
 
@@ -124,16 +126,25 @@ void CollisionWorld::candidatePairs(const std::vector<Vec3>& x, const std::vecto
   btOverlappingPairCache* cache = I.broadphase.getOverlappingPairCache();
   const int n = cache->getNumOverlappingPairs();
   btBroadphasePair* pairs = cache->getOverlappingPairArrayPtr();
-  out.clear();
-  out.reserve(n);
+  // Sorted by (a, b): a counting sort by a (bodies are few), then each a's short run by b.
+  // The same order as std::sort, in linear time (the sort was 2 % of a dense dice step).
+  std::vector<int>& start = I.bucket_start;
+  start.assign(bodies.size() + 1, 0);
+  I.unsorted.resize(n);
   for (int i = 0; i < n; ++i) {
     const int a =
         static_cast<btCollisionObject*>(pairs[i].m_pProxy0->m_clientObject)->getUserIndex();
     const int b =
         static_cast<btCollisionObject*>(pairs[i].m_pProxy1->m_clientObject)->getUserIndex();
-    out.emplace_back(std::min(a, b), std::max(a, b));
+    I.unsorted[i] = {std::min(a, b), std::max(a, b)};
+    ++start[I.unsorted[i].first + 1];
   }
-  std::sort(out.begin(), out.end());
+  for (size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
+  out.resize(n);
+  I.bucket_fill.assign(start.begin(), start.end() - 1);
+  for (const auto& p : I.unsorted) out[I.bucket_fill[p.first]++] = p;
+  for (size_t k = 0; k + 1 < start.size(); ++k)
+    std::sort(out.begin() + start[k], out.begin() + start[k + 1]);
 }
 
 bool CollisionWorld::gjkDirection(int a, int b, const Vec3& xa, const Quat& qa, const Vec3& xb,

@@ -200,16 +200,21 @@ void candidateEdges(const PosedPolyhedron& P, const std::vector<char>& cand,
 
 // The edge-edge contact of edges i of A (from p1 along d1, a = |d1|^2) and j of B: where the
 // closest points of the two lines are interior to both and closer than R.
-inline void edgeEdge(const PosedPolyhedron& A, const PosedPolyhedron& B, double R, int i,
-                     const Vec3& p1, const Vec3& d1, double a, int j, const Vec3& p2,
-                     const Vec3& d2, double e, std::vector<ContactPoint>& out) {
+[[gnu::always_inline]] inline void edgeEdge(const PosedPolyhedron& A, const PosedPolyhedron& B,
+                                            double R, int i, const Vec3& p1, const Vec3& d1,
+                                            double a, int j, const Vec3& p2, const Vec3& d2,
+                                            double e, std::vector<ContactPoint>& out) {
   const double b = d1.dot(d2);
   const double denom = a * e - b * b;
   if (denom <= 1e-12 * a * e) return;  // parallel: covered by the vertex tests
   const Vec3 r = p1 - p2;
   const double c = d1.dot(r), f = d2.dot(r);
-  const double s = (b * f - c * e) / denom;
-  const double t = (a * f - b * c) / denom;
+  // s = sn / denom and t = tn / denom with denom > 0: numerators outside (0, denom] give
+  // quotients outside (0, 1) (rounding is monotone), so those pairs skip the divisions.
+  const double sn = b * f - c * e, tn = a * f - b * c;
+  if (!(sn > 0 && sn <= denom && tn > 0 && tn <= denom)) return;
+  const double s = sn / denom;
+  const double t = tn / denom;
   if (!(s > 0 && s < 1 && t > 0 && t < 1)) return;
   const Vec3 c1 = p1 + s * d1, c2 = p2 + t * d2;
   const double dist = (c2 - c1).norm();

@@ -26,7 +26,7 @@ double closestOnCore(const PosedPolyhedron& P, const Vec3& p, Vec3& q, int& kind
 // that margin to spare, and how far (m) the two bodies may move relative to each other
 // before another pair could come within R. With `reuse` (a shortlist still valid), only its
 // pairs are tested: the same points, without the search.
-constexpr double kShortlistMargin = 5e-4;  // (m)
+constexpr double kShortlistMargin = 2.5e-4;  // (m)
 struct EdgeShortlist {
   std::vector<uint32_t> pairs;  // edge of A << 16 | edge of B, in that order
   double valid_for = 0;         // (m) of summed travel of the two bodies

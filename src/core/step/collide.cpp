@@ -141,6 +141,47 @@ void validatePair(const Model& model, const State& state, Workspace& ws, int a, 
   }
 }
 
+// Runs detect(t, points, pairs) for t in [0, n) in parallel blocks, each appending to its
+// own lists, then appends the blocks' lists to ws.points and ws.pairs in block order: the
+// order of the serial loop.
+template <class Detect>
+void inBlocks(Workspace& ws, int threads, size_t n, Detect&& detect) {
+  if (threads <= 1) {  // straight into the lists
+    for (size_t t = 0; t < n; ++t) detect(t, ws.points, ws.pairs);
+    return;
+  }
+  if (ws.block_points.size() < static_cast<size_t>(ws.threads)) {
+    ws.block_points.resize(ws.threads);
+    ws.block_pairs.resize(ws.threads);
+  }
+  int blocks = 1;
+  forBlocks(
+      threads, n,
+      [&](size_t begin, size_t end, int k) {
+        ws.block_points[k].clear();
+        ws.block_pairs[k].clear();
+        for (size_t t = begin; t < end; ++t) detect(t, ws.block_points[k], ws.block_pairs[k]);
+      },
+      &blocks);
+  for (int k = 0; k < blocks; ++k) {
+    const int offset = static_cast<int>(ws.points.size());
+    ws.points.insert(ws.points.end(), ws.block_points[k].begin(), ws.block_points[k].end());
+    for (ContactPair cp : ws.block_pairs[k]) {
+      cp.first += offset;
+      ws.pairs.push_back(cp);
+    }
+  }
+}
+
+// Poses every active polyhedron at the state (static walls were posed once) before the
+// parallel manifold reads them (one thread: in parallel, the stages after would read the
+// poses from the other core's cache, which measured slower on two cores).
+void poseBodies(const Model& model, const State& state, Workspace& ws) {
+  for (size_t i = 0; i < model.bodies.size(); ++i)
+    if (model.shapes[model.bodies[i].shape].type == ShapeType::Polyhedron && state.active[i])
+      ws.posed(model, state, static_cast<int>(i));
+}
+
 void broadphase(const State& state, Workspace& ws) {
   ws.collision->candidatePairs(state.x, state.q, state.step == 0, ws.candidates);
 }
@@ -225,7 +266,9 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
     }
     detectPair(model, state, ws, a, b, nullptr, ws.points, ws.pairs);
   }
-  // Planes (half-spaces) against every particle: a bounding-sphere test.
+  // Planes (half-spaces) against every particle: a bounding-sphere test, then the pairs'
+  // contacts (on one thread: a few dot products a pair, less than the join would cost).
+  ws.plane_pairs.clear();
   for (int p : model.planes()) {
     const Body& bp = model.bodies[p];
     if (bp.removed_at <= time || !state.active[p]) continue;
@@ -235,9 +278,14 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
       if (!moves(model, state, i)) continue;
       if (m.dot(state.x[i]) - off >= model.shapes[model.bodies[i].shape].bounding_radius + reach)
         continue;
-      detectPair(model, state, ws, static_cast<int>(i), p, nullptr, ws.points, ws.pairs);
+      ws.plane_pairs.emplace_back(static_cast<int>(i), p);
     }
   }
+  inBlocks(ws, 1, ws.plane_pairs.size(),
+           [&](size_t t, std::vector<ContactPoint>& points, std::vector<ContactPair>& pairs) {
+             const auto [i, p] = ws.plane_pairs[t];
+             detectPair(model, state, ws, i, p, nullptr, points, pairs);
+           });
 }
 
 // Exact manifolds of the polyhedron pairs not skipped, in parallel blocks (core/parallel.h):
@@ -249,10 +297,7 @@ void manifold(const Model& model, State& state, Workspace& ws) {
   auto& todo = ws.manifold_todo;
   todo.clear();
   for (size_t i = 0; i < pp.size(); ++i)
-    if (!pp[i].skipped) {
-      todo.push_back(static_cast<int>(i));
-      ws.posed(model, state, pp[i].a), ws.posed(model, state, pp[i].b);
-    }
+    if (!pp[i].skipped) todo.push_back(static_cast<int>(i));
   ws.gaps.assign(pp.size(), 0.0);
   // Shortlists still valid, found in key order; the others are made afresh.
   const bool coherent = model.options.manifold != ManifoldMethod::Exhaustive;
@@ -266,47 +311,26 @@ void manifold(const Model& model, State& state, Workspace& ws) {
         ws.reuse_of[i] = static_cast<int>(l - ws.shortlists.data());
     }
   }
-  int blocks = 1;
-  if (ws.block_points.size() < static_cast<size_t>(ws.threads)) {
-    ws.block_points.resize(ws.threads);
-    ws.block_pairs.resize(ws.threads);
-  }
-  forBlocks(
-      ws.threads, todo.size(),
-      [&](size_t begin, size_t end, int k) {
-        std::vector<ContactPoint>& points = ws.block_points[k];
-        std::vector<ContactPair>& pairs = ws.block_pairs[k];
-        points.clear();
-        pairs.clear();
-        for (size_t t = begin; t < end; ++t) {
-          const int i = todo[t];
-          const int a = pp[i].a, b = pp[i].b;
-          const size_t before = pairs.size();
-          EdgeList reuse;
-          if (ws.reuse_of[i] >= 0) {
-            const Workspace::Shortlist& l = ws.shortlists[ws.reuse_of[i]];
-            reuse = {ws.shortlist_pool.data() + l.first, l.count};
-          }
-          detectPair(model, state, ws, a, b, &pp[i].direction, points, pairs, &ws.gaps[i],
-                     ws.reuse_of[i] >= 0 ? &reuse : nullptr,
-                     coherent && ws.reuse_of[i] < 0 ? &ws.fresh_lists[i] : nullptr);
-          if (model.options.manifold == ManifoldMethod::Validate) {
-            const bool any = pairs.size() > before;
-            validatePair(model, state, ws, a, b, any ? &points[pairs.back().first] : nullptr,
-                         any ? pairs.back().count : 0);
-          }
-        }
-      },
-      &blocks);
   const size_t first_pair = ws.pairs.size();
-  for (int k = 0; k < blocks; ++k) {
-    const int offset = static_cast<int>(ws.points.size());
-    ws.points.insert(ws.points.end(), ws.block_points[k].begin(), ws.block_points[k].end());
-    for (ContactPair cp : ws.block_pairs[k]) {
-      cp.first += offset;
-      ws.pairs.push_back(cp);
-    }
-  }
+  inBlocks(ws, ws.threads, todo.size(),
+           [&](size_t t, std::vector<ContactPoint>& points, std::vector<ContactPair>& pairs) {
+             const int i = todo[t];
+             const int a = pp[i].a, b = pp[i].b;
+             const size_t before = pairs.size();
+             EdgeList reuse;
+             if (ws.reuse_of[i] >= 0) {
+               const Workspace::Shortlist& l = ws.shortlists[ws.reuse_of[i]];
+               reuse = {ws.shortlist_pool.data() + l.first, l.count};
+             }
+             detectPair(model, state, ws, a, b, &pp[i].direction, points, pairs, &ws.gaps[i],
+                        ws.reuse_of[i] >= 0 ? &reuse : nullptr,
+                        coherent && ws.reuse_of[i] < 0 ? &ws.fresh_lists[i] : nullptr);
+             if (model.options.manifold == ManifoldMethod::Validate) {
+               const bool any = pairs.size() > before;
+               validatePair(model, state, ws, a, b, any ? &points[pairs.back().first] : nullptr,
+                            any ? pairs.back().count : 0);
+             }
+           });
   // Directions and gaps in pair order, which is key order, so the new lists come sorted; the
   // pairs with contacts appear in the same order.
   ws.next_normal.clear();
@@ -369,6 +393,7 @@ void collide(const Model& model, State& state, Workspace& ws, Profile* profile) 
   }
   {
     StageTimer t(profile, Stage::Narrowphase);
+    poseBodies(model, state, ws);
     narrowphase(model, state, ws);
   }
   {

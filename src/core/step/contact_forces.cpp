@@ -18,13 +18,19 @@
 namespace facet {
 namespace {
 
+// Threads of the laws' loops. The pairs can run at once (each records its own pushes), but on
+// the development machine's two cores that measured slower than one thread (0.22 against
+// 0.17 ms per step on the settled 60-degree dice packing): the serial sum then reads every
+// push from the other core's cache. One thread until a machine or scene shows the gain.
+constexpr int kLawThreads = 1;
+
 // The kick-drift-kick state holds v(t + dt/2). Predict v(t + dt) = v(t + dt/2) + dt/2 a(t)
 // with the forces at t (state.f): second-order accurate damping (using v(t + dt/2) alone
 // makes the restitution error first order).
 void predictVelocities(const Model& model, const State& state, Workspace& ws) {
   const Options& opt = model.options;
   const double dt = opt.dt;
-  forBlocks(ws.threads, model.bodies.size(), [&](size_t begin, size_t end, int) {
+  forBlocks(kLawThreads, model.bodies.size(), [&](size_t begin, size_t end, int) {
     for (size_t i = begin; i < end; ++i) {
       const Body& bd = model.bodies[i];
       if (bd.mobility != Mobility::Dynamic) {
@@ -213,7 +219,7 @@ void contactForces(const Model& model, State& state, Workspace& ws) {
   std::fill(ws.contact_torque.begin(), ws.contact_torque.end(), Vec3::Zero());
   predictVelocities(model, state, ws);
   findSprings(model, state, ws);
-  forBlocks(ws.threads, ws.pairs.size(), [&](size_t begin, size_t end, int) {
+  forBlocks(kLawThreads, ws.pairs.size(), [&](size_t begin, size_t end, int) {
     for (size_t k = begin; k < end; ++k)
       ws.push_count[k] = pairForces(model, state, ws, k, &ws.pushes[ws.push_first[k]]);
   });
