@@ -92,10 +92,15 @@ def slug(text):
     return re.sub(r"[^A-Za-z0-9]+", "_", text).strip("_")
 
 
+# Threads per run: one when several runs share the machine (--jobs > 1), else every core.
+RUN_THREADS = 0
+
+
 def run_one(facet, scene, out, sets, seed, reuse=False, start=None):
     if reuse and os.path.exists(os.path.join(out, "summary.json")):
         return read_run(out)
-    cmd = [facet, "run", scene, "--quiet", "--out", out, "--set", f"scene.seed={seed}",
+    cmd = [facet, "run", scene, "--quiet", "--out", out, "--threads", str(RUN_THREADS),
+           "--set", f"scene.seed={seed}",
            "--set", "output.snapshot_interval=0", "--set", "output.vtk=false",
            "--set", "render.fps=0"]
     if start:
@@ -160,6 +165,8 @@ def main():
     ap.add_argument("--reuse", action="store_true",
                     help="keep runs whose outputs exist in DIR/runs (re-chart without rerunning)")
     args = ap.parse_args()
+    global RUN_THREADS
+    RUN_THREADS = 1 if args.jobs > 1 else 0
     spec = load(args.spec)
     name = spec.get("name", slug(os.path.splitext(os.path.basename(args.spec))[0]))
     out = args.out or os.path.join("out", "study_" + name)

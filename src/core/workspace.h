@@ -18,15 +18,6 @@ namespace facet {
 class CollisionWorld;
 class Model;
 
-struct SpringHistory;
-
-// A force (N) and torque about the centre of mass (N m) that a contact adds to one body.
-struct Push {
-  int body = 0;
-  bool has_force = false;  // false: a torque alone (rolling resistance)
-  Vec3 force = Vec3::Zero(), torque = Vec3::Zero();
-};
-
 struct Workspace {
   Workspace(const Model& model);
   ~Workspace();
@@ -78,15 +69,10 @@ struct Workspace {
   std::vector<PosedPolyhedron> posed_cache;  // (nbody)
   std::vector<int64_t> posed_stamp;          // (nbody) collide count it was posed at
   int64_t collide_count = 0;
-  std::vector<Vec3> contact_force;   // (nbody x 3) total contact force of the last step (N)
-  std::vector<Vec3> contact_torque;  // (nbody x 3) and its torque about the com (N m)
-  std::vector<Vec3> v_pred, w_pred;  // (nbody x 3) velocities at t + dt for the laws
-  // The contact laws' per-pair slots: springs (entries of State::history), whether the
-  // contact is new, and the pushes each pair records (push_first[k] .. + push_count[k]).
-  std::vector<SpringHistory*> pair_spring, point_spring;
-  std::vector<char> pair_onset;
-  std::vector<int> push_first, push_count;
-  std::vector<Push> pushes;
+  std::vector<Vec3> contact_force;      // (nbody x 3) total contact force of the last step (N)
+  std::vector<Vec3> contact_torque;     // (nbody x 3) and its torque about the com (N m)
+  std::vector<Vec3> v_pred, w_pred;     // (nbody x 3) velocities at t + dt for the laws
+  std::vector<double> point_repulsion;  // per contact point of one pair (N), scratch
   // The parallel loops (core/parallel.h): thread count, and each block's own lists.
   int threads = 1;
   std::vector<std::vector<ContactPoint>> block_points;

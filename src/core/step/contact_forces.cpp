@@ -3,26 +3,17 @@
 // face tilt), then one tangential spring per pair at the centre of the normal forces (or
 // per point), then rolling resistance for spheres. Springs live in state.history and are
 // dropped when their pair separates. The laws see velocities at t + dt, predicted from the
-// forces at t. The pairs run in parallel blocks: each pair records the forces it applies
-// (its pushes) in its own slots, and one thread adds them to the bodies in pair order, the
-// order of the serial loop, so the sums are the same bits for any thread count.
+// forces at t.
 #include <algorithm>
 
 #include "collision/patch.h"
 #include "contact/laws.h"
 #include "core/bodies.h"
-#include "core/parallel.h"
 #include "core/step/stages.h"
 #include "core/workspace.h"
 
 namespace facet {
 namespace {
-
-// Threads of the laws' loops. The pairs can run at once (each records its own pushes), but on
-// the development machine's two cores that measured slower than one thread (0.22 against
-// 0.17 ms per step on the settled 60-degree dice packing): the serial sum then reads every
-// push from the other core's cache. One thread until a machine or scene shows the gain.
-constexpr int kLawThreads = 1;
 
 // The kick-drift-kick state holds v(t + dt/2). Predict v(t + dt) = v(t + dt/2) + dt/2 a(t)
 // with the forces at t (state.f): second-order accurate damping (using v(t + dt/2) alone
@@ -30,64 +21,21 @@ constexpr int kLawThreads = 1;
 void predictVelocities(const Model& model, const State& state, Workspace& ws) {
   const Options& opt = model.options;
   const double dt = opt.dt;
-  forBlocks(kLawThreads, model.bodies.size(), [&](size_t begin, size_t end, int) {
-    for (size_t i = begin; i < end; ++i) {
-      const Body& bd = model.bodies[i];
-      if (bd.mobility != Mobility::Dynamic) {
-        ws.v_pred[i] = state.v[i];
-        ws.w_pred[i] = state.w[i];
-        continue;
-      }
-      Vec3 f = state.f[i], t = state.tau[i];
-      if (opt.two_d) f.y() = 0, t.x() = 0, t.z() = 0;
-      ws.v_pred[i] = state.v[i] + f * (0.5 * dt / bd.mass);
-      ws.w_pred[i] = angularVelocity(model, state, i, state.L[i] + t * (0.5 * dt));
+  for (size_t i = 0; i < model.bodies.size(); ++i) {
+    const Body& bd = model.bodies[i];
+    if (bd.mobility != Mobility::Dynamic) {
+      ws.v_pred[i] = state.v[i];
+      ws.w_pred[i] = state.w[i];
+      continue;
     }
-  });
-}
-
-// The most pushes a pair of n points records: normal force at each point (2n), the patch
-// (2), friction per point (2n) or per pair (2), rolling (2).
-int maxPushes(int n) {
-  return 4 * n + 6;
-}
-
-// The springs of each pair (and, with friction per point, of each point), found or made in
-// pair order by one thread: the map is not touched by the parallel loop, and its entries are
-// made in the order the serial loop made them.
-void findSprings(const Model& model, State& state, Workspace& ws) {
-  const bool per_point = model.options.friction_mode == FrictionMode::PerPoint;
-  const size_t np = ws.pairs.size();
-  ws.pair_spring.resize(np);
-  ws.pair_onset.resize(np);
-  ws.point_spring.resize(ws.points.size());
-  ws.push_first.resize(np + 1);
-  int pushes = 0;
-  for (size_t k = 0; k < np; ++k) {
-    const ContactPair& cp = ws.pairs[k];
-    auto [it, onset] = state.history.try_emplace(historyKey(cp.a, cp.b, 0));
-    it->second.last_step = state.step;
-    ws.pair_spring[k] = &it->second;  // references survive rehashing, iterators do not
-    ws.pair_onset[k] = onset;
-    if (per_point && cp.count > 1)
-      for (int j = cp.first; j < cp.first + cp.count; ++j) {
-        SpringHistory& h = state.history[historyKey(cp.a, cp.b, ws.points[j].key)];
-        h.last_step = state.step;
-        ws.point_spring[j] = &h;
-      }
-    ws.push_first[k] = pushes;
-    pushes += maxPushes(cp.count);
+    Vec3 f = state.f[i], t = state.tau[i];
+    if (opt.two_d) f.y() = 0, t.x() = 0, t.z() = 0;
+    ws.v_pred[i] = state.v[i] + f * (0.5 * dt / bd.mass);
+    ws.w_pred[i] = angularVelocity(model, state, i, state.L[i] + t * (0.5 * dt));
   }
-  ws.push_first[np] = pushes;
-  ws.pushes.resize(pushes);
-  ws.push_count.resize(np);
 }
 
-// The forces of one pair, recorded as pushes (out, returns how many); the springs are the
-// pair's own (findSprings), so pairs can run at once.
-int pairForces(const Model& model, const State& state, const Workspace& ws, size_t pair,
-               Push* out) {
-  const ContactPair& cp = ws.pairs[pair];
+void pairForces(const Model& model, State& state, Workspace& ws, const ContactPair& cp) {
   const Options& opt = model.options;
   const double dt = opt.dt;
   const int a = cp.a, b = cp.b;
@@ -96,9 +44,9 @@ int pairForces(const Model& model, const State& state, const Workspace& ws, size
   const Shape& sa = model.shapes[ba.shape];
   const Shape& sb = model.shapes[bb.shape];
   const PairParams& p = model.pairs().get(ba.material, bb.material);
-  int pushes = 0;
   auto apply = [&](int i, const Vec3& F, const Vec3& at) {
-    out[pushes++] = {i, true, F, (at - state.x[i]).cross(F)};
+    ws.contact_force[i] += F;
+    ws.contact_torque[i] += (at - state.x[i]).cross(F);
   };
   auto pointVelocity = [&](int i, const Vec3& at) {
     return Vec3(ws.v_pred[i] + ws.w_pred[i].cross(at - state.x[i]));
@@ -128,17 +76,18 @@ int pairForces(const Model& model, const State& state, const Workspace& ws, size
         m = state.q[b] * Vec3::UnitZ();
         off = m.dot(state.x[b]);
       }
-      if (facePatch(ws.posedNow(a), plane ? nullptr : &ws.posedNow(b), m, off, pts[deep].normal,
-                    opt.patch_tilt_full, opt.patch_tilt_off, patch))
+      if (facePatch(ws.posed(model, state, a), plane ? nullptr : &ws.posed(model, state, b), m, off,
+                    pts[deep].normal, opt.patch_tilt_full, opt.patch_tilt_off, patch))
         lam = patch.weight;
     }
   }
   double f_rep_points = 0, f_rep_total = 0;
-  thread_local std::vector<double> rep;
+  std::vector<double>& rep = ws.point_repulsion;
   rep.assign(n, 0.0);
   // The pair's spring history; a new entry marks the first step of the contact.
-  SpringHistory& pair_hist = *ws.pair_spring[pair];
-  const bool onset = ws.pair_onset[pair];
+  auto [hist_it, onset] = state.history.try_emplace(historyKey(a, b, 0));
+  SpringHistory& pair_hist = hist_it->second;  // references survive rehashing, iterators do not
+  pair_hist.last_step = state.step;
   if (lam < 1) {
     for (int k = 0; k < n; ++k) {
       const ContactPoint& c = pts[k];
@@ -170,13 +119,14 @@ int pairForces(const Model& model, const State& state, const Workspace& ws, size
       const ContactPoint& c = pts[k];
       const Vec3 vrel = pointVelocity(b, c.point) - pointVelocity(a, c.point);
       const Vec3 vt = vrel - c.normal * c.normal.dot(vrel);
-      SpringHistory& h = *ws.point_spring[cp.first + k];
+      SpringHistory& h = state.history[historyKey(a, b, c.key)];
+      h.last_step = state.step;
       const Vec3 Ft =
           tangentialForce(p, rep[k] * scale, c.normal, vt, dt, m_eff, c.depth, r_eff, h.tangential);
       apply(b, Ft, c.point);
       apply(a, -Ft, c.point);
     }
-    return pushes;
+    return;
   }
   // One spring per pair. The seed applies it at the deepest point; on a flat face the
   // deepest corner changes from step to step as the body rocks, and the spring, fed by the
@@ -205,10 +155,9 @@ int pairForces(const Model& model, const State& state, const Workspace& ws, size
   if (p.mu_roll > 0 && isRound(sa.type)) {
     const Vec3 wrel = ws.w_pred[a] - ws.w_pred[b];
     const Vec3 M = rollingTorque(p, f_rep_total, nn, wrel, dt, r_eff, pair_hist.rolling);
-    out[pushes++] = {a, false, Vec3::Zero(), M};
-    out[pushes++] = {b, false, Vec3::Zero(), -M};
+    ws.contact_torque[a] += M;
+    ws.contact_torque[b] -= M;
   }
-  return pushes;
 }
 
 }  // namespace
@@ -218,17 +167,7 @@ void contactForces(const Model& model, State& state, Workspace& ws) {
   std::fill(ws.contact_force.begin(), ws.contact_force.end(), Vec3::Zero());
   std::fill(ws.contact_torque.begin(), ws.contact_torque.end(), Vec3::Zero());
   predictVelocities(model, state, ws);
-  findSprings(model, state, ws);
-  forBlocks(kLawThreads, ws.pairs.size(), [&](size_t begin, size_t end, int) {
-    for (size_t k = begin; k < end; ++k)
-      ws.push_count[k] = pairForces(model, state, ws, k, &ws.pushes[ws.push_first[k]]);
-  });
-  for (size_t k = 0; k < ws.pairs.size(); ++k)
-    for (int j = ws.push_first[k]; j < ws.push_first[k] + ws.push_count[k]; ++j) {
-      const Push& u = ws.pushes[j];
-      if (u.has_force) ws.contact_force[u.body] += u.force;
-      ws.contact_torque[u.body] += u.torque;
-    }
+  for (const ContactPair& cp : ws.pairs) pairForces(model, state, ws, cp);
   // Drop the springs of pairs that separated.
   for (auto it = state.history.begin(); it != state.history.end();) {
     if (it->second.last_step != state.step)
