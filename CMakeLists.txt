@@ -9,9 +9,11 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-# Release: -O2 (measured against -O3 in the README) with NDEBUG, so that Eigen's assertions
-# are off where speed is measured; Debug keeps them.
-set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+# Release: -O3 with NDEBUG (Eigen's assertions off where speed is measured; Debug keeps
+# them). -O3 measured faster than -O2 on the development machine: facet bench hopper on the
+# settled dice packing 0.833 against 0.852 ms/step (one thread), 1.91 against 1.99 for the
+# first implementation; facet bench spheres 0.139 against 0.146; the same state hashes.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 find_package(PkgConfig REQUIRED)
 # bullet-float64.pc gives the double-precision libraries and -DBT_USE_DOUBLE_PRECISION;

@@ -158,6 +158,18 @@ int benchHopper(int argc, char** argv) {
                 h == baseHash ? "" : " (DIFFERS from the first)");
     if (&m != &methods[0])
       std::printf("    speedup over the first implementation: %.2f\n", base / wall);
+    const CollideCounts& c = sim.counts();
+    const double n = static_cast<double>(std::max(1L, c.steps));
+    const double computed = static_cast<double>(c.manifold_pairs - c.skipped_pairs);
+    std::printf(
+        "    per step: %.0f candidate pairs, %.0f polyhedron pairs close (%.0f skipped, %.0f "
+        "with a valid edge shortlist), %.0f pairs in contact, %.0f contact points\n",
+        c.candidate_pairs / n, c.manifold_pairs / n, c.skipped_pairs / n, c.reused_lists / n,
+        c.contact_pairs / n, c.contact_points / n);
+    std::printf(
+        "    manifold %.2f us per pair computed; contact laws %.2f us per pair in contact\n",
+        1e6 * sim.profile()[Stage::Manifold] / std::max(1.0, computed),
+        1e6 * sim.profile()[Stage::ContactForces] / std::max(1.0, double(c.contact_pairs)));
     std::printf("    the step by stage:\n");
     profileTable(sim.profile());
   }

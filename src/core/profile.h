@@ -32,6 +32,18 @@ struct Profile {
   Profile& operator+=(const Profile& o);
 };
 
+// What the collide stage handled, summed over steps (Simulator::counts): the numbers that
+// turn the profile's times into costs per pair.
+struct CollideCounts {
+  long steps = 0;
+  long candidate_pairs = 0;  // from the broadphase
+  long manifold_pairs = 0;   // rounded polyhedron pairs close enough for a manifold
+  long skipped_pairs = 0;    // of those, skipped: they cannot touch yet
+  long reused_lists = 0;     // of those computed, with an edge shortlist still valid
+  long contact_pairs = 0;    // pairs with contact points (all kinds)
+  long contact_points = 0;
+};
+
 // Adds the wall time of its scope to one stage of a profile (nothing when `profile` is null).
 class StageTimer {
  public:

@@ -77,6 +77,10 @@ void Simulator::detect() {
   collide(model_, state_, *ws_, timer());
 }
 
+const CollideCounts& Simulator::counts() const {
+  return ws_->counts;
+}
+
 const std::vector<ContactPair>& Simulator::contactPairs() const {
   return ws_->pairs;
 }

@@ -10,6 +10,7 @@
 
 #include "collision/contact.h"
 #include "collision/exact_manifold.h"
+#include "core/profile.h"
 #include "core/state.h"
 #include "geometry/types.h"
 
@@ -73,6 +74,7 @@ struct Workspace {
   std::vector<Vec3> contact_torque;     // (nbody x 3) and its torque about the com (N m)
   std::vector<Vec3> v_pred, w_pred;     // (nbody x 3) velocities at t + dt for the laws
   std::vector<double> point_repulsion;  // per contact point of one pair (N), scratch
+  CollideCounts counts;                 // summed over the steps, for the benchmarks
   // The parallel loops (core/parallel.h): thread count, and each block's own lists.
   int threads = 1;
   std::vector<std::vector<ContactPoint>> block_points;

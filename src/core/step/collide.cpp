@@ -400,6 +400,14 @@ void collide(const Model& model, State& state, Workspace& ws, Profile* profile) 
     StageTimer t(profile, Stage::Manifold);
     manifold(model, state, ws);
   }
+  CollideCounts& c = ws.counts;
+  ++c.steps;
+  c.candidate_pairs += static_cast<long>(ws.candidates.size());
+  c.manifold_pairs += static_cast<long>(ws.polyhedron_pairs.size());
+  c.skipped_pairs += static_cast<long>(ws.polyhedron_pairs.size() - ws.manifold_todo.size());
+  for (int r : ws.reuse_of) c.reused_lists += r >= 0;
+  c.contact_pairs += static_cast<long>(ws.pairs.size());
+  c.contact_points += static_cast<long>(ws.points.size());
 }
 
 }  // namespace facet
