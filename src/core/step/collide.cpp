@@ -245,7 +245,7 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
       if ((state.x[a] - state.x[b]).squaredNorm() >= r * r) continue;
     }
     if (sa.type == ShapeType::Polyhedron && sb.type == ShapeType::Polyhedron) {
-      Vec3 n;
+      Vec3 n = Vec3::Zero();
       double dist;
       const uint64_t key = historyKey(a, b, 0);
       bool skipped = false;
