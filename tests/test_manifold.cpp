@@ -352,7 +352,7 @@ TEST_CASE("sharp dice pairs: penetration depth and normal equal the Minkowski di
         for (int k = 0; k < 100; ++k)
           ((ref(0.5 * (lo + hi), nullptr, nullptr) > want) ? lo : hi) = 0.5 * (lo + hi);
         const double s = 0.5 * (lo + hi);
-        Vec3 n;
+        Vec3 n = Vec3::Zero();
         double gap;
         const double depth = ref(s, &n, &gap);
         if (std::abs(depth - want) > 1e-10 * want + 1e-15) continue;  // not monotone here: skip
