@@ -222,6 +222,49 @@ void candidateEdges(const PosedPolyhedron& P, const std::vector<char>& cand,
   emit(out, c1, c2, dist, A.radius, B.radius, featureKey(FeatureKind::EdgeEdge, i, j));
 }
 
+// The vertex contacts: each candidate vertex of A against core B, then of B against core A
+// (a vertex-vertex contact counted once, from A). `cutoff` and `deepest_first` as for
+// closestMasked; vvPartner is scratch of A's vertex count.
+void vertexContacts(const PosedPolyhedron& A, const PosedPolyhedron& B,
+                    const std::vector<char>& candA, const std::vector<char>& candB, uint64_t maskA,
+                    uint64_t maskB, double R, double cutoff, bool deepest_first,
+                    std::vector<int>& vvPartner, std::vector<ContactPoint>& out) {
+  const int nva = static_cast<int>(A.verts.size()), nvb = static_cast<int>(B.verts.size());
+  vvPartner.assign(nva, -1);
+  for (int i = 0; i < nva; ++i) {
+    if (!candA[i]) continue;
+    Vec3 q;
+    int kind = 0, idx = 0;
+    const double d = closestMasked(B, A.verts[i], maskB, q, kind, idx, cutoff, deepest_first);
+    if (d >= R) continue;
+    if (d <= 1e-15) {  // vertex inside core B: depth from the nearest face
+      const Vec3 nn = -B.normals[idx];
+      const double depth = A.radius + B.radius - d;
+      out.push_back({A.verts[i] + nn * (A.radius - 0.5 * depth), nn, depth,
+                     featureKey(FeatureKind::VertexA, i, 0)});
+      continue;
+    }
+    if (kind == 2) vvPartner[i] = idx;
+    emit(out, A.verts[i], q, d, A.radius, B.radius, featureKey(FeatureKind::VertexA, i, 0));
+  }
+  for (int j = 0; j < nvb; ++j) {
+    if (!candB[j]) continue;
+    Vec3 q;
+    int kind = 0, idx = 0;
+    const double d = closestMasked(A, B.verts[j], maskA, q, kind, idx, cutoff, deepest_first);
+    if (d >= R) continue;
+    if (kind == 2 && vvPartner[idx] == j) continue;  // vertex-vertex, already counted from A
+    if (d <= 1e-15) {
+      const Vec3 nn = A.normals[idx];
+      const double depth = A.radius + B.radius - d;
+      out.push_back({B.verts[j] - nn * (B.radius - 0.5 * depth), nn, depth,
+                     featureKey(FeatureKind::VertexB, j, 0)});
+      continue;
+    }
+    emit(out, q, B.verts[j], d, A.radius, B.radius, featureKey(FeatureKind::VertexB, j, 0));
+  }
+}
+
 }  // namespace
 
 int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, const Vec3& n_hint,
@@ -253,41 +296,7 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
   // Rejections beyond R are conservative by a margin of 1e-9 R (rounding).
   const double Rm = R * (1 + 1e-9);
 
-  // Vertices of A against core B.
-  S.vvPartner.assign(nva, -1);
-  for (int i = 0; i < nva; ++i) {
-    if (!S.candA[i]) continue;
-    Vec3 q;
-    int kind = 0, idx = 0;
-    const double d = closestMasked(B, A.verts[i], maskB, q, kind, idx, Rm, true);
-    if (d >= R) continue;
-    if (d <= 1e-15) {  // vertex inside core B: depth from the nearest face
-      const Vec3 nn = -B.normals[idx];
-      const double depth = A.radius + B.radius - d;
-      out.push_back({A.verts[i] + nn * (A.radius - 0.5 * depth), nn, depth,
-                     featureKey(FeatureKind::VertexA, i, 0)});
-      continue;
-    }
-    if (kind == 2) S.vvPartner[i] = idx;
-    emit(out, A.verts[i], q, d, A.radius, B.radius, featureKey(FeatureKind::VertexA, i, 0));
-  }
-  // Vertices of B against core A.
-  for (int j = 0; j < nvb; ++j) {
-    if (!S.candB[j]) continue;
-    Vec3 q;
-    int kind = 0, idx = 0;
-    const double d = closestMasked(A, B.verts[j], maskA, q, kind, idx, Rm, true);
-    if (d >= R) continue;
-    if (kind == 2 && S.vvPartner[idx] == j) continue;  // vertex-vertex, already counted from A
-    if (d <= 1e-15) {
-      const Vec3 nn = A.normals[idx];
-      const double depth = A.radius + B.radius - d;
-      out.push_back({B.verts[j] - nn * (B.radius - 0.5 * depth), nn, depth,
-                     featureKey(FeatureKind::VertexB, j, 0)});
-      continue;
-    }
-    emit(out, q, B.verts[j], d, A.radius, B.radius, featureKey(FeatureKind::VertexB, j, 0));
-  }
+  vertexContacts(A, B, S.candA, S.candB, maskA, maskB, R, Rm, true, S.vvPartner, out);
   // Edge-edge pairs with interior closest points.
   if (reuse) {
     for (int k = 0; k < reuse->count; ++k) {
@@ -360,42 +369,8 @@ int roundedPairContactsReference(const PosedPolyhedron& A, const PosedPolyhedron
   for (int i = 0; i < nvb; ++i) candB[i] = !slab || B.verts[i].dot(n) <= hiB;
   const uint64_t maskA = candidateFaces(A, candA), maskB = candidateFaces(B, candB);
 
-  // Vertices of A against core B.
-  std::vector<int> vvPartner(nva, -1);
-  for (int i = 0; i < nva; ++i) {
-    if (!candA[i]) continue;
-    Vec3 q;
-    int kind = 0, idx = 0;
-    const double d = closestMasked(B, A.verts[i], maskB, q, kind, idx, kInf, false);
-    if (d >= R) continue;
-    if (d <= 1e-15) {  // vertex inside core B: depth from the nearest face
-      const int f = idx;
-      const Vec3 nn = -B.normals[f];
-      const double depth = A.radius + B.radius - d;
-      out.push_back({A.verts[i] + nn * (A.radius - 0.5 * depth), nn, depth,
-                     featureKey(FeatureKind::VertexA, i, 0)});
-      continue;
-    }
-    if (kind == 2) vvPartner[i] = idx;
-    emit(out, A.verts[i], q, d, A.radius, B.radius, featureKey(FeatureKind::VertexA, i, 0));
-  }
-  // Vertices of B against core A.
-  for (int j = 0; j < nvb; ++j) {
-    if (!candB[j]) continue;
-    Vec3 q;
-    int kind = 0, idx = 0;
-    const double d = closestMasked(A, B.verts[j], maskA, q, kind, idx, kInf, false);
-    if (d >= R) continue;
-    if (kind == 2 && vvPartner[idx] == j) continue;  // vertex-vertex, already counted from A
-    if (d <= 1e-15) {
-      const Vec3 nn = A.normals[idx];
-      const double depth = A.radius + B.radius - d;
-      out.push_back({B.verts[j] - nn * (B.radius - 0.5 * depth), nn, depth,
-                     featureKey(FeatureKind::VertexB, j, 0)});
-      continue;
-    }
-    emit(out, q, B.verts[j], d, A.radius, B.radius, featureKey(FeatureKind::VertexB, j, 0));
-  }
+  std::vector<int> vvPartner;
+  vertexContacts(A, B, candA, candB, maskA, maskB, R, kInf, false, vvPartner, out);
   // Edge-edge pairs with interior closest points.
   const auto& ea = A.core->edges();
   const auto& eb = B.core->edges();
@@ -408,18 +383,7 @@ int roundedPairContactsReference(const PosedPolyhedron& A, const PosedPolyhedron
       if (!candB[eb[j].a] && !candB[eb[j].b]) continue;
       const Vec3& p2 = B.verts[eb[j].a];
       const Vec3 d2 = B.verts[eb[j].b] - p2;
-      const double e = d2.squaredNorm(), b = d1.dot(d2);
-      const double denom = a * e - b * b;
-      if (denom <= 1e-12 * a * e) continue;  // parallel: covered by the vertex tests
-      const Vec3 r = p1 - p2;
-      const double c = d1.dot(r), f = d2.dot(r);
-      const double s = (b * f - c * e) / denom;
-      const double t = (a * f - b * c) / denom;
-      if (!(s > 0 && s < 1 && t > 0 && t < 1)) continue;
-      const Vec3 c1 = p1 + s * d1, c2 = p2 + t * d2;
-      const double dist = (c2 - c1).norm();
-      if (dist >= R || dist <= 1e-15) continue;
-      emit(out, c1, c2, dist, A.radius, B.radius, featureKey(FeatureKind::EdgeEdge, i, j));
+      edgeEdge(A, B, R, i, p1, d1, a, j, p2, d2, d2.squaredNorm(), out);
     }
   }
   return static_cast<int>(out.size() - start);
