@@ -1,4 +1,7 @@
 // The facet command line: a thin layer over the library, no physics here.
+#include <unistd.h>
+
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -36,7 +39,19 @@ void usage(std::ostream& o) {
 
 }  // namespace
 
+// OpenMP's threads spin while they wait for the next parallel loop (GNU's default: 300 000
+// turns). With two runs side by side on two cores, each on two threads, the spinning halted
+// both: t = 0.43 s of the main job after 18 s each, against 0.82 s with 1000 turns (and
+// 0.91 s alone at either setting). The runtime reads the setting when it loads, before main,
+// so a run that did not choose one itself starts again once with GOMP_SPINCOUNT=1000.
+void boundOpenMpSpinning(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;
+  setenv("GOMP_SPINCOUNT", "1000", 1);
+  execv("/proc/self/exe", argv);  // returns only if it failed: then run as we are
+}
+
 int main(int argc, char** argv) {
+  boundOpenMpSpinning(argv);
   if (argc < 2 || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "--help")) {
     usage(argc < 2 ? std::cerr : std::cout);
     return argc < 2 ? 2 : 0;
