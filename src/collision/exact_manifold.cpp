@@ -273,6 +273,8 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
   thread_local PairScratch S;
   const size_t start = out.size();
   if (fresh) fresh->valid_for = -1;  // no shortlist unless the edge search runs
+  // Shortlists pack two edge indices in 16 bits each: none for cores with more edges.
+  if (A.core->edges().size() > 0xFFFF || B.core->edges().size() > 0xFFFF) fresh = nullptr;
   const double R = A.radius + B.radius + extra;
   const Vec3 n = n_hint.normalized();
   const int nva = static_cast<int>(A.verts.size()), nvb = static_cast<int>(B.verts.size());

@@ -25,7 +25,8 @@ double closestOnCore(const PosedPolyhedron& P, const Vec3& p, Vec3& q, int& kind
 // a slab wider by kShortlistMargin and writes the edge pairs that pass its box tests with
 // that margin to spare, and how far (m) the two bodies may move relative to each other
 // before another pair could come within R. With `reuse` (a shortlist still valid), only its
-// pairs are tested: the same points, without the search.
+// pairs are tested: the same points, without the search. (Cores of more than 65 535 edges
+// get no shortlist.)
 constexpr double kShortlistMargin = 2.5e-4;  // (m)
 struct EdgeShortlist {
   std::vector<uint32_t> pairs;  // edge of A << 16 | edge of B, in that order

@@ -303,6 +303,7 @@ void manifold(const Model& model, State& state, Workspace& ws) {
   const bool coherent = model.options.manifold != ManifoldMethod::Exhaustive;
   ws.reuse_of.assign(pp.size(), -1);
   if (ws.fresh_lists.size() < pp.size()) ws.fresh_lists.resize(pp.size());
+  for (int i : todo) ws.fresh_lists[i].valid_for = -1;  // none made yet (sharp pairs make none)
   if (coherent) {
     SortedCursor<Workspace::Shortlist> lists(ws.shortlists);
     for (int i : todo) {
