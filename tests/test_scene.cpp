@@ -123,6 +123,10 @@ TEST_CASE("scene errors name the file, the line, the key, the value and what was
       {"material = \"ball\"", "material = \"steel\"", "no [[material]] has this name"},
       {"half_angle = 30", "half_angle = 120", "expected 0 < half_angle <= 90"},
       {"dt = \"auto\"", "dt = \"fast\"", "expected \"auto\" or a time step in s"},
+      {"dt = \"auto\"", "threads = 1099511627776\ndt = \"auto\"",
+       "threads = 1099511627776: expected a thread count from 1 to 1024"},
+      {"dt = \"auto\"", "threads = -1\ndt = \"auto\"",
+       "threads = -1: expected a whole number >= 0"},
   };
   for (const Case& c : cases) {
     const std::string text = edited(c.from, c.to);
