@@ -4,7 +4,6 @@
 // next that the State does not hold (see core/state.h).
 #pragma once
 #include <memory>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -28,8 +27,6 @@ struct Workspace {
   // Body i's polyhedron posed at its state pose, computed once per collide stage (once for
   // static walls).
   const PosedPolyhedron& posed(const Model& model, const State& state, int i);
-  // The same once posed this step (the contact laws, after collide), for parallel readers.
-  const PosedPolyhedron& posedNow(int i) const { return posed_cache[i]; }
 
   std::unique_ptr<CollisionWorld> collision;
   std::vector<std::pair<int, int>> candidates;  // broadphase pairs (a < b)
