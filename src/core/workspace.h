@@ -1,7 +1,8 @@
 // Everything the step computes and can rebuild from the model and the state: the collision
 // world, this step's contact list, posed polyhedra, the predicted velocities and the
-// contact forces of the last step. Nothing here carries information from one step to the
-// next that the State does not hold (see core/state.h).
+// contact forces of the last step. What it keeps from step to step (travels, skipped pairs,
+// edge shortlists) decides only how much work a step does, never what it computes: a fresh
+// workspace on the same state gives the same bits (see core/state.h).
 #pragma once
 #include <memory>
 #include <utility>
