@@ -21,6 +21,14 @@ struct ContactPoint {
   uint32_t key;  // feature key, stable while the same features touch
 };
 
+// The deepest of n points (index from 0; the first of equal depths).
+inline int deepestPoint(const ContactPoint* pts, int n) {
+  int deep = 0;
+  for (int k = 1; k < n; ++k)
+    if (pts[k].depth > pts[deep].depth) deep = k;
+  return deep;
+}
+
 // A pair of bodies in contact and the range of its points in the contact list.
 struct ContactPair {
   int a = 0, b = 0;  // body indices, a < b unless b is a wall

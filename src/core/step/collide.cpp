@@ -69,10 +69,8 @@ void detectPair(const Model& model, const State& state, Workspace& ws, int a, in
     }
   }
   if (model.options.single_point && static_cast<int>(points.size()) - first > 1) {
-    int deep = first;
-    for (int k = first + 1; k < static_cast<int>(points.size()); ++k)
-      if (points[k].depth > points[deep].depth) deep = k;
-    points[first] = points[deep];
+    points[first] =
+        points[first + deepestPoint(&points[first], static_cast<int>(points.size()) - first)];
     points.resize(first + 1);
   }
   const int count = static_cast<int>(points.size()) - first;
@@ -114,12 +112,8 @@ void validatePair(const Model& model, const State& state, Workspace& ws, int a, 
   roundedPairContactsReference(ws.posed(model, state, a), ws.posed(model, state, b), Vec3::UnitZ(),
                                model.cohesionReach(), ref, false);
   std::vector<ContactPoint> got(pts, pts + count);
-  if (model.options.single_point && ref.size() > 1) {
-    size_t deep = 0;
-    for (size_t k = 1; k < ref.size(); ++k)
-      if (ref[k].depth > ref[deep].depth) deep = k;
-    ref = {ref[deep]};
-  }
+  if (model.options.single_point && ref.size() > 1)
+    ref = {ref[deepestPoint(ref.data(), static_cast<int>(ref.size()))]};
   auto byKey = [](const ContactPoint& p, const ContactPoint& q) { return p.key < q.key; };
   std::sort(ref.begin(), ref.end(), byKey);
   std::sort(got.begin(), got.end(), byKey);
@@ -308,8 +302,10 @@ void manifold(const Model& model, State& state, Workspace& ws) {
     SortedCursor<Workspace::Shortlist> lists(ws.shortlists);
     for (int i : todo) {
       const Workspace::Shortlist* l = lists.find(historyKey(pp[i].a, pp[i].b, 0));
-      if (l && cannotTouchYet(ws, pp[i].a, pp[i].b, l->until))
+      if (l && cannotTouchYet(ws, pp[i].a, pp[i].b, l->until)) {
         ws.reuse_of[i] = static_cast<int>(l - ws.shortlists.data());
+        ++ws.counts.reused_lists;
+      }
     }
   }
   const size_t first_pair = ws.pairs.size();
@@ -346,10 +342,8 @@ void manifold(const Model& model, State& state, Workspace& ws) {
       ws.next_skip_until.push_back(*skips.find(key));
     } else if (next < ws.pairs.size() && ws.pairs[next].a == a && ws.pairs[next].b == b) {
       const ContactPair& cp = ws.pairs[next++];
-      int deep = cp.first;
-      for (int j = cp.first; j < cp.first + cp.count; ++j)
-        if (ws.points[j].depth > ws.points[deep].depth) deep = j;
-      ws.next_normal.push_back({key, ws.points[deep].normal});
+      const ContactPoint* pts = &ws.points[cp.first];
+      ws.next_normal.push_back({key, pts[deepestPoint(pts, cp.count)].normal});
     } else {
       ws.next_normal.push_back({key, pp[i].direction});
       if (ws.gaps[i] > 0)
@@ -406,7 +400,6 @@ void collide(const Model& model, State& state, Workspace& ws, Profile* profile) 
   c.candidate_pairs += static_cast<long>(ws.candidates.size());
   c.manifold_pairs += static_cast<long>(ws.polyhedron_pairs.size());
   c.skipped_pairs += static_cast<long>(ws.polyhedron_pairs.size() - ws.manifold_todo.size());
-  for (int r : ws.reuse_of) c.reused_lists += r >= 0;
   c.contact_pairs += static_cast<long>(ws.pairs.size());
   c.contact_points += static_cast<long>(ws.points.size());
 }

@@ -60,9 +60,7 @@ void pairForces(const Model& model, State& state, Workspace& ws, const ContactPa
   const ContactPoint* pts = &ws.points[cp.first];
   const int n = cp.count;
   // Deepest point: where the per-pair friction of the seed model acts.
-  int deep = 0;
-  for (int k = 1; k < n; ++k)
-    if (pts[k].depth > pts[deep].depth) deep = k;
+  const int deep = deepestPoint(pts, n);
 
   // Patch law for polyhedral face-face contacts.
   Patch patch;
