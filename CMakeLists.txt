@@ -24,6 +24,8 @@ pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # The step's parallel loops (core/parallel.h); OpenMP comes with g++.
 find_package(OpenMP REQUIRED)
+# Convex hulls of particle meshes (geometry/hull.cpp): Qhull's reentrant C library.
+find_package(Qhull REQUIRED CONFIG)
 
 set(FACET_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 
@@ -60,7 +62,8 @@ add_library(facet_core STATIC
   src/core/step/guards.cpp
 )
 target_include_directories(facet_core PUBLIC src)
-target_link_libraries(facet_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::BULLET OpenMP::OpenMP_CXX)
+target_link_libraries(facet_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::BULLET OpenMP::OpenMP_CXX
+                                         Qhull::qhull_r)
 target_compile_options(facet_core PRIVATE ${FACET_WARNINGS})
 
 # Above the core: shapes from files (assimp), scene files (toml++), the run's stages and
@@ -88,7 +91,8 @@ target_link_libraries(facet_scene PUBLIC facet_core PRIVATE PkgConfig::ASSIMP Pk
 target_compile_options(facet_scene PRIVATE ${FACET_WARNINGS})
 
 # Benchmark fixtures and Bullet's own dynamics (the baseline): outside the core.
-add_library(facet_bench STATIC src/bench/scenarios.cpp src/bench/bullet_dynamics.cpp)
+add_library(facet_bench STATIC src/bench/scenarios.cpp src/bench/bullet_dynamics.cpp
+                        src/bench/tessellations.cpp)
 target_link_libraries(facet_bench PUBLIC facet_scene PRIVATE PkgConfig::BULLET)
 # The seed materials come from the study's scene files in the source tree.
 target_compile_definitions(facet_bench PRIVATE FACET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

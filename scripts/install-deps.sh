@@ -5,7 +5,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config g++ clang-format
   libbullet-dev libbullet-extras-dev
-  libeigen3-dev
+  libeigen3-dev libqhull-dev
   libassimp-dev
   libosmesa6-dev libpng-dev ffmpeg
   catch2

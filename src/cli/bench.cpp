@@ -13,6 +13,7 @@
 
 #include "bench/bullet_dynamics.h"
 #include "bench/scenarios.h"
+#include "bench/tessellations.h"
 #include "cli/commands.h"
 #include "core/simulator.h"
 #include "core/state.h"
@@ -404,14 +405,37 @@ int benchBaseline(int argc, char** argv) {
   return 0;
 }
 
+// Hull of tessellations from 8 to 100 000 points: time, corners kept and the volume's
+// error against the tessellation's exact volume.
+int benchHull() {
+  std::printf("%-34s %8s %8s %8s %12s %10s\n", "tessellation", "points", "corners", "faces",
+              "volume err", "time (ms)");
+  for (const Tessellation& t :
+       {gridCube(0.01, 40), icosphere(0.01, 3), icosphere(0.01, 5), icosphere(0.01, 6),
+        uvSphere(0.01, 70, 110), uvSphere(0.01, 250, 400), cylinder(0.01, 0.02, 500),
+        cylinder(0.01, 0.02, 5000)}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const ConvexPolyhedron h = ConvexPolyhedron::fromPoints(t.points);
+    const double ms =
+        1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double v = tessellationMoments(t).volume;
+    std::printf("%-34s %8zu %8zu %8zu %12.2e %10.1f\n", t.name.c_str(), t.points.size(),
+                h.verts().size(), h.faces().size(), polyhedronMoments(h).volume / v - 1, ms);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 int bench(int argc, char** argv) {
   if (argc < 1) {
-    std::cerr << "facet bench: expected 'heap', 'spheres', 'hopper', 'baseline' or 'render'\n";
+    std::cerr
+        << "facet bench: expected 'heap', 'spheres', 'hopper', 'hull', 'baseline' or 'render'\n";
     return 2;
   }
   const std::string which = argv[0];
   if (which == "hopper") return benchHopper(argc - 1, argv + 1);
   if (which == "baseline") return benchBaseline(argc - 1, argv + 1);
+  if (which == "hull") return benchHull();
   const int measure = 2000;
   Model model;
   int first = 0;

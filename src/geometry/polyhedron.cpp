@@ -8,8 +8,9 @@
 
 namespace facet {
 
-ConvexPolyhedron ConvexPolyhedron::fromPoints(const std::vector<Vec3>& points, double rel_tol) {
-  HullResult h = convexHull(points, rel_tol);
+ConvexPolyhedron ConvexPolyhedron::fromPoints(const std::vector<Vec3>& points, double rel_tol,
+                                              int max_vertices) {
+  HullResult h = convexHull(points, rel_tol, max_vertices);
   ConvexPolyhedron p;
   p.verts_ = h.verts;
   for (const HullFace& f : h.faces) p.faces_.push_back({f.verts, f.normal, f.offset});
@@ -61,19 +62,19 @@ void ConvexPolyhedron::build() {
       faceEdges_[fi].push_back(edgeIndex[{std::min(a, b), std::max(a, b)}]);
     }
   }
-  // Faces around each vertex, counter-clockwise from outside: walk via the directed edges.
+  // Faces around each vertex, collected in face order, then sorted by angle about the
+  // vertex's mean normal.
+  std::vector<std::vector<int>> around(verts_.size());
+  for (int fi = 0; fi < static_cast<int>(faces_.size()); ++fi)
+    for (int v : faces_[fi].verts)
+      if (around[v].empty() || around[v].back() != fi) around[v].push_back(fi);
   vertFaces_.assign(verts_.size(), {});
   for (int v = 0; v < static_cast<int>(verts_.size()); ++v) {
-    // The face containing directed edge (v -> w) is followed (going CCW around v from outside)
-    // by the face containing (u -> v)'s twin... simpler: collect and sort by angle.
-    std::vector<int> fs;
-    for (int fi = 0; fi < static_cast<int>(faces_.size()); ++fi)
-      if (std::find(faces_[fi].verts.begin(), faces_[fi].verts.end(), v) != faces_[fi].verts.end())
-        fs.push_back(fi);
+    std::vector<int>& fs = around[v];
     Vec3 axis = Vec3::Zero();
     for (int fi : fs) axis += faces_[fi].normal;
     if (fs.size() < 3 || axis.norm() < 1e-12) {  // flat polygon: no normal cone to order
-      vertFaces_[v] = fs;
+      vertFaces_[v] = std::move(fs);
       continue;
     }
     axis.normalize();
@@ -86,7 +87,7 @@ void ConvexPolyhedron::build() {
       const Vec3& nb = faces_[b].normal;
       return std::atan2(na.dot(w), na.dot(u)) < std::atan2(nb.dot(w), nb.dot(u));
     });
-    vertFaces_[v] = fs;
+    vertFaces_[v] = std::move(fs);
   }
 }
 

@@ -24,7 +24,8 @@ class ConvexPolyhedron {
   ConvexPolyhedron() = default;
   // Builds the hull of `points`, merging triangles coplanar within rel_tol of the set's size
   // (read meshes carry 6- or 7-digit coordinates). Throws HullError when degenerate.
-  static ConvexPolyhedron fromPoints(const std::vector<Vec3>& points, double rel_tol = 1e-9);
+  static ConvexPolyhedron fromPoints(const std::vector<Vec3>& points, double rel_tol = 1e-9,
+                                     int max_vertices = 0);
 
   const std::vector<Vec3>& verts() const { return verts_; }
   const std::vector<PolyFace>& faces() const { return faces_; }

@@ -227,11 +227,25 @@ MeshShape loadMeshShape(const std::string& path, double scale) {
   std::vector<int> all(m.tris.size());
   std::iota(all.begin(), all.end(), 0);
   s.mesh_volume = signedVolume(m, all);
+  const auto tooMany = [&](int n, const char* about) {
+    fail(path, std::string("its convex hull keeps ") + about + std::to_string(n) +
+                   " vertices; a particle may have at most " + std::to_string(kMaxHullVertices) +
+                   " (a contact's cost grows with them): simplify the mesh (decimate it in a "
+                   "mesh editor) before using it as a particle");
+  };
   try {
-    s.hull = ConvexPolyhedron::fromPoints(m.verts, kHullRelTol);
+    s.hull = ConvexPolyhedron::fromPoints(m.verts, kHullRelTol, kMaxHullVertices);
+  } catch (const HullTooLarge& e) {
+    tooMany(e.corners, "about ");
   } catch (const HullError& e) {
     fail(path, std::string("degenerate mesh, no volume: ") + e.what());
   }
+  s.hull_vertices = static_cast<int>(s.hull.verts().size());
+  if (s.hull_vertices > kMaxHullVertices) tooMany(s.hull_vertices, "");
+  if (s.hull_vertices > kManyHullVertices)
+    s.warnings.push_back("its convex hull keeps " + std::to_string(s.hull_vertices) +
+                         " vertices (a die has 4 to 12): every contact with it costs in "
+                         "proportion; a simplified mesh runs faster");
   s.hull_volume = polyhedronMoments(s.hull).volume;
   if (!(s.mesh_volume > 1e-6 * s.hull_volume))
     fail(path, "encloses no volume (flat or self-cancelling surface)");

@@ -32,6 +32,7 @@ struct MeshShape {
   int file_vertices = 0;       // vertices before welding
   int welded_vertices = 0;
   int triangles = 0;
+  int hull_vertices = 0;              // corners of the hull, the shape the contact layer works with
   std::vector<std::string> warnings;  // non-convex, re-oriented winding, dropped triangles
 };
 
@@ -41,7 +42,11 @@ struct MeshShape {
 TriangleMesh readTriangleMesh(const std::string& path, double scale = 1.0,
                               int* file_vertices = nullptr, bool closed = true);
 // readTriangleMesh + orientation check + hull. A non-convex mesh becomes its hull with a
-// warning that gives the volume the hull adds.
+// warning that gives the volume the hull adds. A hull of more than kManyHullVertices
+// corners gets a warning (each contact costs in proportion), more than kMaxHullVertices
+// is refused: simplify such a mesh first.
+constexpr int kManyHullVertices = 1000;
+constexpr int kMaxHullVertices = 20000;
 MeshShape loadMeshShape(const std::string& path, double scale = 1.0);
 
 // Writes `p` as an OBJ (metres, polygon faces counter-clockwise from outside) through a
