@@ -1,5 +1,6 @@
 // The shape library, mesh loading through assimp (formats, welding, errors, winding, hulls)
 // and particle sizing, against closed forms.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
@@ -204,6 +205,72 @@ TEST_CASE("meshes: OBJ, ASCII and binary STL, PLY and OFF load and weld to the s
     CHECK_THAT(m.mesh_volume, WithinRel(8e-6, 1e-12));
     CHECK_THAT(m.hull_volume, WithinRel(8e-6, 1e-12));
     CHECK(m.hull.faces().size() == 6);  // coplanar triangles merged into squares
+  }
+}
+
+std::string plyBinary(bool little) {
+  std::string s = std::string("ply\nformat ") +
+                  (little ? "binary_little_endian" : "binary_big_endian") +
+                  " 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\n"
+                  "element face 12\nproperty list uchar int vertex_indices\nend_header\n";
+  auto put = [&](const void* p, int n) {
+    std::string b(static_cast<const char*>(p), n);
+    if (!little) std::reverse(b.begin(), b.end());
+    s += b;
+  };
+  for (const auto& p : kCube)
+    for (int k = 0; k < 3; ++k) {
+      const float v = static_cast<float>(p[k]);
+      put(&v, 4);
+    }
+  for (const auto& f : kCubeTris) {
+    s += '\3';
+    for (int k = 0; k < 3; ++k) {
+      const int32_t i = f[k];
+      put(&i, 4);
+    }
+  }
+  return s;
+}
+
+TEST_CASE("meshes: PLY files that crash or hang a reader that trusts the header are errors",
+          "[shapes][badinput]") {
+  // Binary PLY in both byte orders reads as the same cube.
+  for (bool little : {true, false}) {
+    const MeshShape m = loadMeshShape(write("cube_binary.ply", plyBinary(little)), 0.001);
+    CHECK_THAT(m.hull_volume, WithinRel(8e-6, 1e-12));
+  }
+  auto error = [](const std::string& path, bool closed) {
+    try {
+      readTriangleMesh(path, 1.0, nullptr, closed);
+    } catch (const MeshError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string ascii = plyAscii();
+  std::string binHeader = ascii;
+  binHeader.replace(binHeader.find("ascii"), 5, "binary_little_endian");
+  std::string badIndex = ascii;
+  badIndex.replace(badIndex.rfind(' '), 1, " 4000000");  // the last index: 7 -> 4 000 000 7
+  std::string noEnd = ascii;
+  noEnd.erase(noEnd.find("end_header"), 11);
+  std::string shortBody = plyBinary(true);
+  shortBody.resize(shortBody.size() - 20);
+  std::string hugeCount = ascii;
+  hugeCount.replace(hugeCount.find("vertex 8"), 8, "vertex 4000000000");
+  const std::pair<std::string, std::string> cases[] = {
+      {binHeader, "the body is ASCII text"},
+      {badIndex, "uses vertex 40000007, but there are 8 vertices"},
+      {noEnd, "no 'end_header'"},
+      {shortBody, "the body ends before"},
+      {hugeCount, "more than the file's"}};
+  int n = 0;
+  for (const auto& [text, why] : cases) {
+    const std::string path = write("bad" + std::to_string(n++) + ".ply", text);
+    INFO(path);
+    for (bool closed : {true, false})  // as a particle and as a wall mesh
+      CHECK_THAT(error(path, closed), Contains(path) && Contains("bad PLY file") && Contains(why));
   }
 }
 

@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <assimp/Importer.hpp>
+#include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -126,6 +129,200 @@ void readCoreTag(const std::string& path, double scale, MeshShape* s) {
   }
 }
 
+// assimp's PLY reader trusts the header: a binary header on an ASCII body, or a face index
+// past the vertices, crash it, and a file without end_header makes it spin. So a PLY file
+// (by its magic, whatever its name) is read through once here first: header, element
+// sizes against the file's length, every face index against the vertex count.
+class PlyCheck {
+ public:
+  PlyCheck(const std::string& path, const std::string& data) : path_(path), data_(data) {}
+
+  void run() {
+    header();
+    if (format_ == "ascii") {
+      body(&PlyCheck::asciiValue);
+      return;
+    }
+    const size_t look = std::min<size_t>(256, data_.size() - pos_);
+    const bool text =
+        look > 0 && std::all_of(data_.begin() + pos_, data_.begin() + pos_ + look, [](char c) {
+          return std::isprint(static_cast<unsigned char>(c)) ||
+                 std::isspace(static_cast<unsigned char>(c));
+        });
+    if (text)
+      bad("the header says " + format_ + " but the body is ASCII text (write 'format ascii 1.0')");
+    body(&PlyCheck::binaryValue);
+  }
+
+ private:
+  struct Property {
+    std::string name, type, count_type;  // count_type set for a list
+  };
+  struct Element {
+    std::string name;
+    uint64_t count = 0;
+    std::vector<Property> props;
+  };
+
+  [[noreturn]] void bad(const std::string& why) const { fail(path_, "bad PLY file: " + why); }
+
+  static int typeSize(const std::string& t) {
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+    if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" ||
+        t == "float32")
+      return 4;
+    if (t == "double" || t == "float64") return 8;
+    return 0;
+  }
+
+  void header() {
+    const size_t end = data_.find("end_header");
+    if (end == std::string::npos || end > (1 << 20))
+      bad("no 'end_header' line in the first megabyte (a truncated or damaged header)");
+    size_t eol = data_.find('\n', end);
+    if (eol == std::string::npos) bad("nothing follows 'end_header'");
+    pos_ = eol + 1;
+    std::istringstream in(data_.substr(0, end));
+    std::string line;
+    int n = 0;
+    while (std::getline(in, line)) {
+      ++n;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      std::istringstream w(line);
+      std::string key;
+      w >> key;
+      if (n == 1) {
+        if (key != "ply") bad("the first line is not 'ply'");
+        continue;
+      }
+      const std::string at = " (header line " + std::to_string(n) + ": '" + line + "')";
+      if (key == "format") {
+        w >> format_;
+        if (format_ != "ascii" && format_ != "binary_little_endian" &&
+            format_ != "binary_big_endian")
+          bad("unknown format '" + format_ +
+              "', expected ascii, binary_little_endian or "
+              "binary_big_endian" +
+              at);
+      } else if (key == "element") {
+        Element e;
+        if (!(w >> e.name >> e.count)) bad("an element needs a name and a count" + at);
+        elements_.push_back(e);
+      } else if (key == "property") {
+        if (elements_.empty()) bad("a property before any element" + at);
+        Property p;
+        std::string t;
+        w >> t;
+        if (t == "list") {
+          w >> p.count_type >> p.type >> p.name;
+          if (!typeSize(p.count_type) || !typeSize(p.type)) bad("unknown list type" + at);
+        } else {
+          p.type = t;
+          w >> p.name;
+          if (!typeSize(p.type)) bad("unknown property type '" + t + "'" + at);
+        }
+        elements_.back().props.push_back(p);
+      } else if (key != "comment" && key != "obj_info" && !key.empty()) {
+        bad("unknown header keyword '" + key + "'" + at);
+      }
+    }
+    if (format_.empty()) bad("no 'format' line in the header");
+    for (const Element& e : elements_)
+      if (e.name == "vertex") vertices_ = e.count;
+    // Every element record takes at least one byte: refuse counts the file cannot hold
+    // before anything is allocated for them.
+    for (const Element& e : elements_) {
+      uint64_t rec = 0;
+      for (const Property& p : e.props) rec += p.count_type.empty() ? typeSize(p.type) : 1;
+      if (e.count > data_.size() || (rec > 0 && e.count > (data_.size() - pos_) / rec + 1))
+        bad("the header declares " + std::to_string(e.count) + " " + e.name + " records, more " +
+            "than the file's " + std::to_string(data_.size()) + " bytes can hold");
+    }
+  }
+
+  // Each reads one value of type t at pos_ and returns it as a double.
+  double asciiValue(const std::string&) {
+    while (pos_ < data_.size() && std::isspace(static_cast<unsigned char>(data_[pos_]))) ++pos_;
+    if (pos_ >= data_.size()) short_body();
+    const char* start = data_.c_str() + pos_;
+    char* stop = nullptr;
+    const double v = std::strtod(start, &stop);
+    if (stop == start)
+      bad("a value in the body is not a number, near byte " + std::to_string(pos_));
+    pos_ += static_cast<size_t>(stop - start);
+    return v;
+  }
+
+  double binaryValue(const std::string& t) {
+    const int n = typeSize(t);
+    if (pos_ + n > data_.size()) short_body();
+    unsigned char b[8];
+    std::memcpy(b, data_.data() + pos_, n);
+    pos_ += n;
+    if (format_ == "binary_big_endian") std::reverse(b, b + n);
+    auto as = [&](auto v) {
+      std::memcpy(&v, b, sizeof v);
+      return static_cast<double>(v);
+    };
+    if (t == "char" || t == "int8") return as(int8_t());
+    if (t == "uchar" || t == "uint8") return as(uint8_t());
+    if (t == "short" || t == "int16") return as(int16_t());
+    if (t == "ushort" || t == "uint16") return as(uint16_t());
+    if (t == "int" || t == "int32") return as(int32_t());
+    if (t == "uint" || t == "uint32") return as(uint32_t());
+    if (t == "float" || t == "float32") return as(float());
+    return as(double());
+  }
+
+  [[noreturn]] void short_body() const {
+    bad("the body ends before the " + format_ +
+        " records its header declares (a truncated file, or a body in another format than "
+        "the header says)");
+  }
+
+  void body(double (PlyCheck::*value)(const std::string&)) {
+    for (const Element& e : elements_)
+      for (uint64_t r = 0; r < e.count; ++r)
+        for (const Property& p : e.props) {
+          if (p.count_type.empty()) {
+            (this->*value)(p.type);
+            continue;
+          }
+          const double n = (this->*value)(p.count_type);
+          if (!(n >= 0) || n != std::floor(n) || n > 1e6)
+            bad("a list length of " + std::to_string(n) + " in " + e.name + " " +
+                std::to_string(r));
+          for (int k = 0; k < static_cast<int>(n); ++k) {
+            const double v = (this->*value)(p.type);
+            if (e.name == "face" &&
+                (v < 0 || v >= static_cast<double>(vertices_) || v != std::floor(v)))
+              bad("face " + std::to_string(r) + " uses vertex " +
+                  std::to_string(static_cast<long long>(v)) + ", but there are " +
+                  std::to_string(vertices_) + " vertices (numbered from 0)");
+          }
+        }
+  }
+
+  const std::string& path_;
+  const std::string& data_;
+  std::string format_;
+  std::vector<Element> elements_;
+  uint64_t vertices_ = 0;
+  size_t pos_ = 0;
+};
+
+void checkPly(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[4] = {};
+  in.read(magic, 4);
+  if (std::string(magic, 3) != "ply" || (magic[3] != '\n' && magic[3] != '\r')) return;
+  std::ostringstream all;
+  all << std::ifstream(path, std::ios::binary).rdbuf();
+  const std::string data = all.str();
+  PlyCheck(path, data).run();
+}
+
 }  // namespace
 
 TriangleMesh readTriangleMesh(const std::string& path, double scale, int* file_vertices,
@@ -140,6 +337,7 @@ TriangleMesh readTriangleMesh(const std::string& path, double scale, int* file_v
   if (!std::ifstream(path).good()) fail(path, "cannot be opened for reading");
   if (fs::file_size(path, ec) == 0) fail(path, "the file is empty");
 
+  checkPly(path);
   Assimp::Importer importer;
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
                               aiPrimitiveType_POINT | aiPrimitiveType_LINE);
