@@ -73,6 +73,7 @@ add_library(facet_scene STATIC
   src/shapes/library.cpp
   src/io/files.cpp
   src/io/snapshot.cpp
+  src/io/output_folder.cpp
   src/io/vtk.cpp
   src/scene/scene.cpp
   src/scene/reader.cpp
@@ -141,6 +142,12 @@ if(FACET_BUILD_TESTS)
   # ctest runs tests side by side (-j2): each uses one thread (core/threads.h) unless it asks
   # for a count itself, as the thread-count tests do.
   catch_discover_tests(facet_tests PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+
+  # The command line under bad input: SIGTERM, folder locks and replacement, --quiet,
+  # render --size (tests/cli_bad_input.sh; about 10 s).
+  add_test(NAME cli_bad_input
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_bad_input.sh $<TARGET_FILE:facet>
+                   ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-scratch)
 
   # The command line: printed numbers checked against the study's table (d10: 2.73 cm3 at
   # 1.65 g/cm3 = 4.5045 g) and an error that names the file.

@@ -328,7 +328,7 @@ TEST_CASE("a run restarted from its snapshot continues bit for bit", "[physics]"
   for (int k = 0; k < 6000; ++k) straight.step(), halves.step();
   const std::string path = std::string(FACET_SCRATCH_DIR) + "/restart.facet";
   std::filesystem::create_directories(FACET_SCRATCH_DIR);
-  writeSnapshot(path, halves.state(), SnapshotInfo{});
+  writeSnapshot(path, halves.model(), halves.state(), SnapshotInfo{});
   SnapshotInfo info;
   Simulator resumed(m);  // a fresh simulator: nothing carried over but the file
   resumed.restore(readSnapshot(path, m, info));

@@ -18,6 +18,28 @@
 #include "run/runner.h"
 
 namespace facet::cli {
+namespace {
+
+// --size WxH: two whole numbers and nothing else, each even and from 16 to 8192 px.
+void parseSize(const std::string& v, int* width, int* height) {
+  const auto bad = [&](const std::string& why) {
+    return std::runtime_error("--size " + v + ": " + why);
+  };
+  const size_t x = v.find('x');
+  const std::string ws = v.substr(0, x), hs = x == std::string::npos ? "" : v.substr(x + 1);
+  const auto digits = [](const std::string& t) {
+    return !t.empty() && t.size() <= 5 && t.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (x == std::string::npos || !digits(ws) || !digits(hs))
+    throw bad("expected WIDTHxHEIGHT in pixels, e.g. 1280x720");
+  *width = std::stoi(ws);
+  *height = std::stoi(hs);
+  for (int n : {*width, *height})
+    if (n < 16 || n > 8192 || n % 2)
+      throw bad("expected even sizes from 16 to 8192 px (the movie's H.264 needs even sizes)");
+}
+
+}  // namespace
 
 int render(int argc, char** argv) {
   std::string scenePath, out = "out/render", snapDir, movie, photoPts, worldPts;
@@ -49,8 +71,7 @@ int render(int argc, char** argv) {
       speedMax = parseNumber(a, value("a speed in m/s"), "a speed in m/s");
     else if (a == "--size") {
       const std::string v = value("WxH");
-      if (std::sscanf(v.c_str(), "%dx%d", &width, &height) != 2)
-        throw std::runtime_error("--size '" + v + "': expected WxH, e.g. 1280x720");
+      parseSize(v, &width, &height);
     } else if (a == "--movie")
       movie = value("an .mp4 file");
     else if (a == "--fps")
@@ -86,9 +107,16 @@ int render(int argc, char** argv) {
   BuiltScene b;
   buildScene(sc, b);
   if (!snapDir.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(snapDir, ec))
+      throw std::runtime_error("--snapshots " + snapDir + ": not a folder");
+    const size_t before = snaps.size();
     for (const auto& e : std::filesystem::directory_iterator(snapDir))
       if (e.path().extension() == ".facet") snaps.push_back(e.path().string());
-    std::sort(snaps.begin(), snaps.end());
+    if (snaps.size() == before)
+      throw std::runtime_error("--snapshots " + snapDir +
+                               ": the folder holds no snapshot (.facet)");
+    std::sort(snaps.begin() + static_cast<long>(before), snaps.end());
   }
   if (snaps.empty()) throw std::runtime_error("no snapshots: give --from FILE or --snapshots DIR");
   std::filesystem::create_directories(out);

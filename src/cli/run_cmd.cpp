@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "io/output_folder.h"
 #include "run/runner.h"
 
 #ifdef FACET_HAVE_RENDER
@@ -20,15 +21,17 @@
 namespace facet::cli {
 namespace {
 
+// Ctrl-C (SIGINT) and SIGTERM (what timeout and batch schedulers send) end a run the same
+// way: at the end of the step, with the summary, log and curve written.
 std::atomic<bool> g_stop{false};
-extern "C" void onSigint(int) {
+extern "C" void onStopSignal(int) {
   g_stop = true;
 }
 
 struct Args {
   std::string scene, out, from;
   std::vector<std::string> sets;
-  bool quiet = false;
+  bool quiet = false, replace = false;
 };
 
 Args parse(int argc, char** argv, bool run) {
@@ -47,6 +50,8 @@ Args parse(int argc, char** argv, bool run) {
       a.from = value("a snapshot file (.facet)");
     else if (run && s == "--quiet")
       a.quiet = true;
+    else if (run && s == "--replace")
+      a.replace = true;
     else if (s == "--threads") {
       const std::string n = value("a thread count (0: every core)");
       char* end = nullptr;
@@ -56,9 +61,9 @@ Args parse(int argc, char** argv, bool run) {
                                  ": expected a thread count from 1 to 1024, or 0 for every core");
       a.sets.push_back("scene.threads=" + std::to_string(k));  // the scene key, overridden
     } else if (!s.empty() && s[0] == '-')
-      throw std::runtime_error("unknown option '" + s + "' (expected --set KEY=VALUE, --threads N" +
-                               std::string(run ? ", --out DIR, --from SNAPSHOT, --quiet" : "") +
-                               ")");
+      throw std::runtime_error(
+          "unknown option '" + s + "' (expected --set KEY=VALUE, --threads N" +
+          std::string(run ? ", --out DIR, --from SNAPSHOT, --replace, --quiet" : "") + ")");
     else if (a.scene.empty())
       a.scene = s;
     else
@@ -67,7 +72,7 @@ Args parse(int argc, char** argv, bool run) {
   if (a.scene.empty())
     throw std::runtime_error(std::string("usage: facet ") + (run ? "run" : "check") +
                              " SCENE.toml [--set key=value ...] [--threads N]" +
-                             (run ? " [--out DIR] [--from SNAPSHOT]" : ""));
+                             (run ? " [--out DIR] [--from SNAPSHOT] [--replace] [--quiet]" : ""));
   return a;
 }
 
@@ -105,12 +110,15 @@ int run(int argc, char** argv) {
   o.from = a.from;
   o.log = a.quiet ? nullptr : &std::cerr;
   o.stop = &g_stop;
+  const OutputFolder folder(o.out_dir, a.replace, a.from);
+  if (!folder.replaced().empty() && !a.quiet)
+    std::cerr << "replaced the earlier run's outputs in " << o.out_dir << ": " << folder.replaced()
+              << "\n";
 #ifdef FACET_HAVE_RENDER
   // [render] fps > 0: frames while it runs, into a movie (and PNG frames if asked).
   std::unique_ptr<render::FrameRecorder> rec;
   std::unique_ptr<Probe> frames;
   if (sc.render.fps > 0) {
-    std::filesystem::create_directories(o.out_dir);
     rec = std::make_unique<render::FrameRecorder>(sc, b, o.out_dir, o.log);
     frames = std::make_unique<Probe>(1.0 / sc.render.fps,
                                      [&](const Model&, const State& st) { rec->frame(st); });
@@ -120,9 +128,11 @@ int run(int argc, char** argv) {
   if (sc.render.fps > 0)
     std::cerr << "note: this facet was built without the renderer (FACET_RENDER=OFF); no frames\n";
 #endif
-  std::signal(SIGINT, onSigint);
+  std::signal(SIGINT, onStopSignal);
+  std::signal(SIGTERM, onStopSignal);
   const RunResult r = runScene(sc, b, o);
   std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
 #ifdef FACET_HAVE_RENDER
   if (rec) {
     const std::string what = rec->finish();
@@ -132,8 +142,13 @@ int run(int argc, char** argv) {
              << std::endl;
   }
 #endif
+  // --quiet silences the log, never a failure.
+  const bool failed = r.outcome == Outcome::BlowUp || r.outcome == Outcome::Error;
+  if (a.quiet && (failed || !r.output_error.empty()))
+    std::cerr << "facet run: " << outcomeName(r.outcome) << ": " << r.message
+              << (r.output_error.empty() ? "" : "; " + r.output_error) << "\n";
   if (r.outcome == Outcome::Interrupted) return 130;
-  if (r.outcome == Outcome::BlowUp || r.outcome == Outcome::Error) return 1;
+  if (failed || !r.output_error.empty()) return 1;
   return 0;
 }
 

@@ -1,6 +1,9 @@
 #include "core/state.h"
 
 #include <algorithm>
+#include <cstdio>
+
+#include "core/model.h"
 
 namespace facet {
 namespace {
@@ -37,6 +40,27 @@ uint64_t stateHash(const State& s) {
     f.bytes(&k, sizeof k);
     f.vec(s.history.at(k).tangential);
     f.vec(s.history.at(k).rolling);
+  }
+  return f.h;
+}
+
+uint64_t particleFingerprint(const Model& model) {
+  Fnv f;
+  const auto rounded = [&](double x) {
+    char buf[32];
+    const int n = std::snprintf(buf, sizeof buf, "%.9g", x);
+    f.bytes(buf, static_cast<size_t>(n));
+  };
+  for (const Body& b : model.bodies) {
+    if (b.mobility != Mobility::Dynamic) continue;
+    const Shape& s = model.shapes[b.shape];
+    const int type = static_cast<int>(s.type);
+    const int corners = static_cast<int>(s.core.verts().size());
+    f.bytes(&type, sizeof type);
+    f.bytes(&corners, sizeof corners);
+    rounded(s.volume);
+    rounded(s.sweep_radius);
+    rounded(b.mass);
   }
   return f.h;
 }

@@ -69,5 +69,9 @@ inline uint64_t historyKey(int a, int b, uint32_t feature) {
 // hash equal; the pinned-hash test (tests/test_state_hash.cpp) keeps physics from changing
 // unnoticed.
 uint64_t stateHash(const State& s);
+// What the particles are, in body order: each dynamic body's shape (type, volume, rounding,
+// corner count) and mass, rounded to 9 digits so that a rebuilt hull's round-off does not
+// count. A snapshot carries it and is refused by a scene whose particles differ.
+uint64_t particleFingerprint(const class Model& model);
 
 }  // namespace facet

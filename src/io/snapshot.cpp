@@ -1,6 +1,7 @@
 #include "io/snapshot.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -10,12 +11,23 @@
 #include "io/files.h"
 
 namespace facet {
+namespace {
 
-void writeSnapshot(const std::string& path, const State& s, const SnapshotInfo& info) {
+std::string hex(uint64_t v) {
+  std::ostringstream o;
+  o << std::hex << v;
+  return o.str();
+}
+
+}  // namespace
+
+void writeSnapshot(const std::string& path, const Model& model, const State& s,
+                   const SnapshotInfo& info) {
   std::ostringstream o;
   o << std::setprecision(17);
-  o << "facet-snapshot 2\n";
+  o << "facet-snapshot 3\n";
   o << "scene " << info.scene << "\n";
+  o << "particles " << hex(particleFingerprint(model)) << "\n";
   o << "stage_done " << (info.stage_done.empty() ? "-" : info.stage_done) << "\n";
   o << "open_time " << info.open_time << "\n";
   o << "discharged " << info.discharged << " " << info.discharged_mass << "\n";
@@ -54,6 +66,10 @@ void writeSnapshot(const std::string& path, const State& s, const SnapshotInfo& 
 
 State readSnapshot(const std::string& path, const Model& model, SnapshotInfo& info) {
   const std::size_t bodies = model.bodies.size();
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw std::runtime_error(path + ": is a folder; expected a snapshot file (.facet)");
+  if (!std::filesystem::exists(path, ec)) throw std::runtime_error(path + ": no such snapshot");
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open the snapshot");
   int line = 0;
@@ -71,13 +87,17 @@ State readSnapshot(const std::string& path, const Model& model, SnapshotInfo& in
   };
   std::string word;
   int version = 0;
-  if (!(next() >> word >> version) || word != "facet-snapshot" || (version != 1 && version != 2))
-    throw bad("not a facet snapshot (expected 'facet-snapshot 2', or 1)");
+  if (!(next() >> word >> version) || word != "facet-snapshot" || version < 1 || version > 3)
+    throw bad("not a facet snapshot (expected 'facet-snapshot 3', 2 or 1)");
   {
     auto l = next();
     l >> word;
     std::getline(l >> std::ws, info.scene);
     if (word != "scene") throw bad("expected 'scene NAME'");
+  }
+  if (version >= 3) {
+    if (!(next() >> word >> std::hex >> info.particles >> std::dec) || word != "particles")
+      throw bad("expected 'particles FINGERPRINT'");
   }
   if (!(next() >> word >> info.stage_done) || word != "stage_done")
     throw bad("expected 'stage_done'");
@@ -102,6 +122,12 @@ State readSnapshot(const std::string& path, const Model& model, SnapshotInfo& in
     throw std::runtime_error(path + ": the snapshot has " + std::to_string(n) +
                              " bodies, this scene " + std::to_string(bodies) +
                              " (a snapshot of another scene?)");
+  const uint64_t mine = particleFingerprint(model);
+  if (version >= 3 && info.particles != mine)
+    throw std::runtime_error(
+        path + ": the snapshot is of other particles than this scene's (scene '" + info.scene +
+        "', particle fingerprint " + hex(info.particles) + ", this scene's " + hex(mine) +
+        "): a different order, shape, size or density");
   s.x.resize(n);
   s.q.resize(n);
   s.v.resize(n);

@@ -11,17 +11,20 @@ namespace facet {
 
 struct SnapshotInfo {
   std::string scene;           // the scene's name
+  uint64_t particles = 0;      // read: particleFingerprint of the model it was written for
   std::string stage_done;      // the last stage completed ("" = none)
   double open_time = -1;       // when the gate was opened (s), -1 = closed
   int discharged = 0;          // particles out so far
   double discharged_mass = 0;  // (kg)
 };
 
-// Every field of the state (version 2 of the format).
-void writeSnapshot(const std::string& path, const State& state, const SnapshotInfo& info);
+// Every field of the state (version 3 of the format: 2 and the particles' fingerprint).
+void writeSnapshot(const std::string& path, const Model& model, const State& state,
+                   const SnapshotInfo& info);
 // Reads a snapshot for `model`: a complete State (a version-1 file's missing spins, 2D
 // inertia and energy books derived). Throws std::runtime_error naming the file and line for
-// a malformed file or another scene's snapshot.
+// a malformed file, a folder, or a snapshot of other particles (another body count or a
+// fingerprint that differs; versions 1 and 2 have no fingerprint).
 State readSnapshot(const std::string& path, const Model& model, SnapshotInfo& info);
 
 }  // namespace facet

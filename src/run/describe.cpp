@@ -6,6 +6,8 @@
 #include <random>
 #include <sstream>
 
+#include "core/bodies.h"
+#include "core/simulator.h"
 #include "core/threads.h"
 #include "io/text.h"
 #include "run/fill.h"
@@ -35,6 +37,140 @@ std::string narrowOrificeWarning(const Scene& sc, const BuiltScene& b) {
          "alone moved one packing's flow rate by up to 17 % "
          "(scenes/studies/REPORT.md): compare settings or experiments over several seeds "
          "(scripts/study.py), not one run";
+}
+
+// Every stage that runs for a time must be longer than one step, or it runs none.
+void checkStages(const Scene& sc, const BuiltScene& b) {
+  const double ct = b.model.stability().contact_time;
+  if (ct > 0.1) {
+    const Model& m = b.model;
+    int heavy = b.particles.front();
+    for (int i : b.particles)
+      if (m.bodies[i].mass > m.bodies[heavy].mass) heavy = i;
+    throw SceneError(
+        sc.path + ": the contact time is " + fmt("%.3g", ct) +
+        " s (from the materials' stiffness and the particles' masses): particles would sink "
+        "through each other under gravity. The study's kn = 5e4 N/m on 5 g dice gives about "
+        "2 ms. Is a stiffness (kn, youngs) in the wrong unit, or a particle far too large (the "
+        "heaviest, '" +
+        sc.particles[b.set_of[heavy]].name + "', is " +
+        fmt("%.3g", 2 * m.shapes[m.bodies[heavy].shape].bounding_radius) + " m across and " +
+        fmt("%.3g", m.bodies[heavy].mass) +
+        " kg; a mesh in millimetres needs unit_scale = 0.001)?");
+  }
+  const double dt = b.model.options.dt;
+  auto need = [&](StageKind k, double t, const char* key) {
+    if (!sc.runs(k) || t >= dt) return;
+    throw SceneError(sc.path + ": " + key + " = " + fmt("%.4g", t) +
+                     " s is shorter than one time step (dt = " + fmt("%.4g", dt) +
+                     " s): the stage would run no step at all");
+  };
+  need(StageKind::Run, sc.run.duration, "[run] duration");
+  need(StageKind::Settle, sc.settle.max_time, "[settle] max_time");
+  need(StageKind::Discharge, sc.discharge.max_time, "[discharge] max_time");
+  need(StageKind::Fill, sc.fill.max_time, "[fill] max_time");
+}
+
+// The slice hopper's inside at height z above the orifice: |x| below the half width there.
+double siloHalfWidth(const HopperSpec& h, double z) {
+  const double zw = h.wedgeHeight();
+  if (z >= zw || zw <= 0) return 0.5 * h.width;
+  return 0.5 * h.orifice + (0.5 * h.width - 0.5 * h.orifice) * z / zw;
+}
+
+// Particles placed, and the fill region, must be inside the container: the hopper's inside
+// (above the gate, within the walls and the plates) and the particle side of plane walls.
+void checkInside(const Scene& sc, const BuiltScene& b) {
+  auto outside = [&](const Vec3& x, std::string* why) {
+    if (sc.hopper.enabled) {
+      const HopperSpec& h = sc.hopper;
+      if (x.z() <= 0) return *why = "below the orifice (z <= 0, under the closed gate)", true;
+      if (std::abs(x.x()) > siloHalfWidth(h, x.z()))
+        return *why = "outside the hopper's walls (|x| > " + fmt("%.4g", siloHalfWidth(h, x.z())) +
+                      " m at that height)",
+               true;
+      if (!sc.two_d && std::abs(x.y()) > 0.5 * h.gap)
+        return *why = "outside the plates (|y| > " + fmt("%.4g", 0.5 * h.gap) + " m)", true;
+    }
+    for (const WallSpec& w : sc.walls)
+      if (w.type == WallSpec::Plane && w.normal.normalized().dot(x - w.point) <= 0)
+        return *why = "behind the plane wall '" + w.name + "'", true;
+    return false;
+  };
+  std::string why;
+  for (size_t s = 0; s < sc.particles.size(); ++s) {
+    const ParticleSet& p = sc.particles[s];
+    for (size_t k = 0; k < p.positions.size(); ++k)
+      if (outside(p.positions[k], &why))
+        throw SceneError(sc.path + ": [[particles]] '" + p.name + "' position " +
+                         std::to_string(k + 1) + " (" + fmt("%.4g", p.positions[k].x()) + ", " +
+                         fmt("%.4g", p.positions[k].y()) + ", " + fmt("%.4g", p.positions[k].z()) +
+                         ") m is " + why + ": particles must start inside the container");
+  }
+  if (!sc.runs(StageKind::Fill) || !sc.fill.region_given) return;
+  const Region reg = fillRegion(sc, b);
+  for (int c = 0; c < 8; ++c) {
+    Vec3 x;
+    for (int k = 0; k < 3; ++k) x[k] = (c >> k) & 1 ? reg.hi[k] : reg.lo[k];
+    if (sc.two_d) x.y() = 0;
+    // Above the hopper's top a particle falls in if it is within the width.
+    if (sc.hopper.enabled && x.z() > sc.hopper.height) x.z() = sc.hopper.height;
+    if (outside(x, &why))
+      throw SceneError(sc.path + ": the [fill] region's corner (" + fmt("%.4g", x.x()) + ", " +
+                       fmt("%.4g", x.y()) + ", " + fmt("%.4g", x.z()) + ") m is " + why +
+                       ": the particles would be poured outside the container");
+  }
+}
+
+// A particle of metres in a hopper of centimetres is most likely a mesh in millimetres
+// read without unit_scale.
+void checkSizes(const Scene& sc, BuiltScene& b) {
+  const Model& m = b.model;
+  for (size_t s = 0; s < sc.particles.size(); ++s) {
+    int body = -1;
+    for (int i : b.particles)
+      if (b.set_of[i] == static_cast<int>(s)) body = i;
+    const double d = 2 * m.shapes[m.bodies[body].shape].bounding_radius;
+    const ParticleSet& p = sc.particles[s];
+    const std::string unit =
+        p.form == ParticleSet::Mesh ? " (a mesh file in millimetres needs unit_scale = 0.001)" : "";
+    if (sc.hopper.enabled && d > sc.hopper.width)
+      throw SceneError(sc.path + ": [[particles]] '" + p.name + "' is " + fmt("%.4g", d) +
+                       " m across, wider than the hopper (" + fmt("%.4g", sc.hopper.width) + " m)" +
+                       unit);
+    if (d > 1)
+      b.warnings.push_back("[[particles]] '" + p.name + "' is " + fmt("%.4g", d) +
+                           " m across and " + fmt("%.4g", m.bodies[body].mass) +
+                           " kg: is that meant?" + unit);
+    if (d < 1e-5)
+      b.warnings.push_back("[[particles]] '" + p.name + "' is " + fmt("%.3g", d * 1e6) +
+                           " micrometres across: is that meant? (lengths are in metres)");
+  }
+}
+
+// Snapshots every step, or gigabytes of them, are a mistake more often than not.
+void checkOutputVolume(const Scene& sc, BuiltScene& b) {
+  const double every = sc.output.snapshot_interval;
+  if (!(every > 0)) return;
+  const double dt = b.model.options.dt;
+  double longest = 0;  // the stages' time limits (s)
+  if (sc.runs(StageKind::Fill)) longest += sc.fill.max_time;
+  if (sc.runs(StageKind::Settle)) longest += sc.settle.max_time;
+  if (sc.runs(StageKind::Open)) longest += sc.open.delay;
+  if (sc.runs(StageKind::Discharge)) longest += sc.discharge.max_time;
+  if (sc.runs(StageKind::Run)) longest += sc.run.duration;
+  // About 250 bytes a body in each of the .facet and .vtk files, and their headers.
+  const double bytes =
+      (1000 + 250.0 * static_cast<double>(b.model.bodies.size())) * (sc.output.vtk ? 2 : 1);
+  const double total = longest / std::max(every, dt) * bytes;
+  if (every < dt)
+    b.warnings.push_back("[output] snapshot_interval = " + fmt("%.3g", every) +
+                         " s is shorter than the time step (" + fmt("%.3g", dt) +
+                         " s): a snapshot every step");
+  if (total > 1e9 || every < dt)
+    b.warnings.push_back("[output] snapshot_interval = " + fmt("%.3g", every) + " s may write " +
+                         fmt("%.0f", longest / std::max(every, dt)) + " snapshots, about " +
+                         fmt("%.3g", total / 1e9) + " GB, if the stages run to their limits");
 }
 
 }  // namespace
@@ -117,10 +253,11 @@ std::string describeScene(const Scene& sc, const BuiltScene& b) {
   const std::string narrow = narrowOrificeWarning(sc, b);
   if (!narrow.empty()) o << "warning: " << narrow << "\n";
   for (const std::string& n : b.notes) o << "note: " << n << "\n";
+  for (const std::string& w : b.warnings) o << "warning: " << w << "\n";
   return o.str();
 }
 
-void checkFit(const Scene& sc, const BuiltScene& b) {
+void checkFit(const Scene& sc, BuiltScene& b) {
   const Model& m = b.model;
   const bool fills = sc.runs(StageKind::Fill);
   const Region reg = fillRegion(sc, b);
@@ -131,13 +268,11 @@ void checkFit(const Scene& sc, const BuiltScene& b) {
                          ": particles cannot fit in the fill region: the default region "
                          "above the silo is empty (the particles are too large for the hopper)");
   std::mt19937_64 rng(12345);
-  double volume = 0;
   for (size_t s = 0; s < sc.particles.size(); ++s) {
     int body = -1;
     for (int i : b.particles)
       if (b.set_of[i] == static_cast<int>(s)) body = i;
     const Shape& sh = m.shapes[m.bodies[body].shape];
-    volume += sh.volume * sc.particles[s].count;
     if (!sc.hopper.enabled || sc.two_d) continue;
     double thinnest = 1e300;
     for (int t = 0; t < 4000 && thinnest >= sc.hopper.gap; ++t) {
@@ -151,17 +286,59 @@ void checkFit(const Scene& sc, const BuiltScene& b) {
           "' cannot fit between the plates: [hopper] gap = " + fmt("%.4g", sc.hopper.gap) +
           " m, and no orientation tried is thinner than " + fmt("%.4g", thinnest) + " m");
   }
-  if (sc.hopper.enabled) {
-    const HopperSpec& h = sc.hopper;
-    const double zw = h.wedgeHeight();
-    const double area = 0.5 * (h.width + h.orifice) * zw + h.width * (h.height - zw);  // (m^2)
-    const double silo = area * (sc.two_d ? 1.0 : h.gap);
-    const double packed = sc.two_d ? 0 : volume / 0.6;  // random packing near 60 % solid
-    if (!sc.two_d && packed > silo)
-      throw SceneError(sc.path + ": particles cannot fit in the silo: " + fmt("%.4g", volume) +
-                       " m^3 of particles need about " + fmt("%.4g", packed) +
-                       " m^3 at 60 % packing, the silo holds " + fmt("%.4g", silo) + " m^3");
+  checkStages(sc, b);
+  checkInside(sc, b);
+  checkSizes(sc, b);
+  checkOutputVolume(sc, b);
+  Simulator sim(m);
+  for (int i : b.particles) {
+    const ParticleSet& p = sc.particles[b.set_of[i]];
+    if (p.positions.empty())
+      sim.deactivate(i);
+    else
+      sim.activate(i, m.bodies[i].x0, m.bodies[i].q0);
   }
+  const std::string deep = deepOverlaps(sim, b);
+  if (!deep.empty())
+    throw SceneError(sc.path + ": " + deep + "; place them apart (positions, rotation, tilt)");
+}
+
+std::string deepOverlaps(Simulator& sim, const BuiltScene& b) {
+  try {
+    sim.detect();
+  } catch (const BlowUpError& e) {
+    // Cores that intersect (two particles at one point): the contact layer refuses them.
+    std::string what = e.what();
+    const size_t from = what.find("): "), to = what.find("; the time step");
+    if (from != std::string::npos)
+      what = what.substr(from + 3, to == std::string::npos ? to : to - from - 3);
+    return "particles overlap at the start so deeply that the contact layer cannot resolve "
+           "them (two placed at one point?): " +
+           what;
+  }
+  const Model& m = sim.model();
+  auto name = [&](int i) {
+    return (b.set_of[i] >= 0 ? "particle " : "wall ") + std::to_string(i) + " ('" +
+           m.shapes[m.bodies[i].shape].name + "')";
+  };
+  std::ostringstream o;
+  int n = 0;
+  for (const ContactPair& p : sim.contactPairs()) {
+    const ContactPoint* pts = &sim.contactPoints()[p.first];
+    const double depth = pts[deepestPoint(pts, p.count)].depth;
+    double size = 1e300;
+    for (int i : {p.a, p.b})
+      if (m.bodies[i].mobility == Mobility::Dynamic) size = std::min(size, m.bodySize(i));
+    if (!(depth > kStartOverlapFraction * size)) continue;
+    if (n++ < 5)
+      o << (n > 1 ? "; " : ": ") << name(p.a) << " and " << name(p.b) << " by "
+        << fmt("%.3g", depth * 1e3) << " mm (" << fmt("%.2g", 100 * depth / size)
+        << " % of the smaller particle's size)";
+  }
+  if (n == 0) return "";
+  return std::to_string(n) + " pair(s) overlap at the start by more than " +
+         fmt("%.0f", 100 * kStartOverlapFraction) + " % of the smaller particle's size" + o.str() +
+         (n > 5 ? "; and " + std::to_string(n - 5) + " more" : "");
 }
 
 }  // namespace facet

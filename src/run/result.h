@@ -39,6 +39,7 @@ struct StageStat {
 struct RunResult {
   Outcome outcome = Outcome::Complete;
   std::string message;                 // why it stopped, where
+  std::string output_error;            // a failure to write the outputs ("" = none)
   std::string stage = "start";         // the stage it stopped in ("start": before the first)
   double sim_time = 0, wall_time = 0;  // (s)
   double render_wall = 0;              // of the wall time, spent in observers (rendering) (s)

@@ -13,6 +13,7 @@
 #include "io/snapshot.h"
 #include "io/text.h"
 #include "io/vtk.h"
+#include "run/describe.h"
 #include "run/discharge_counter.h"
 #include "run/fill.h"
 #include "run/settle.h"
@@ -39,7 +40,7 @@ class SnapshotWriter : public RunObserver {
     std::filesystem::create_directories(dir_ + "/snapshots");
     char name[64];
     std::snprintf(name, sizeof name, "/snapshots/state_%04d", count_++);
-    writeSnapshot(dir_ + name + ".facet", state, info_());
+    writeSnapshot(dir_ + name + ".facet", b_.model, state, info_());
     if (sc_.output.vtk) writeVtk(dir_ + name + ".vtk", model, state, b_.set_of);
   }
   int count() const { return count_; }
@@ -115,6 +116,16 @@ class Runner {
     size_t first = 0;
     try {
       first = opt_.from.empty() ? prepare() : resume();
+      {
+        // A start with particles deep in each other or in a wall (placed so, or a snapshot
+        // edited or of another set-up) is refused here, before the energy guard blames
+        // the time step for the energy it releases.
+        Simulator probe(b_.model);
+        probe.restore(sim_.state());
+        const std::string deep = deepOverlaps(probe, b_);
+        if (!deep.empty())
+          throw SceneError((opt_.from.empty() ? sc_.path : opt_.from) + ": " + deep);
+      }
       for (size_t k = first; k < sc_.stages.size(); ++k) {
         const StageKind stage = sc_.stages[k];
         r_.stage = stageName(stage);
@@ -129,13 +140,13 @@ class Runner {
         if (opt_.stage_done && r_.outcome == Outcome::Complete)
           opt_.stage_done(stage, sim_.state());
         if (stage == StageKind::Settle && !opt_.out_dir.empty())
-          writeSnapshot(opt_.out_dir + "/settled.facet", sim_.state(), snapshotInfo());
+          writeSnapshot(opt_.out_dir + "/settled.facet", b_.model, sim_.state(), snapshotInfo());
         if (r_.outcome != Outcome::Complete) break;  // blocked or out of time: it ends here
       }
       if (r_.outcome == Outcome::Complete && r_.message.empty()) r_.message = "all stages done";
     } catch (const Interrupted&) {
       r_.outcome = Outcome::Interrupted;
-      r_.message = "interrupted (Ctrl-C) at t = " + fmt("%.6g", sim_.state().time) +
+      r_.message = "interrupted (Ctrl-C or SIGTERM) at t = " + fmt("%.6g", sim_.state().time) +
                    " s in stage " + r_.stage + ", step " + std::to_string(sim_.state().step);
     } catch (const BlowUpError& e) {
       r_.outcome = Outcome::BlowUp;
@@ -191,6 +202,8 @@ class Runner {
 
   void report() {
     say("result: " + std::string(outcomeName(r_.outcome)) + ": " + r_.message);
+    if (r_.steps == 0 && r_.outcome == Outcome::Complete)
+      say("warning: the run took no time step: nothing was simulated");
     say("  " + std::to_string(r_.steps) + " steps, " + fmt("%.4g", r_.sim_time) +
         " s simulated in " + fmt("%.1f", r_.wall_time) + " s wall" +
         (r_.render_wall > 0 ? " (" + fmt("%.1f", r_.render_wall) + " s of it rendering)" : ""));
@@ -420,7 +433,7 @@ class Runner {
     const std::string& d = opt_.out_dir;
     try {
       if (!r_.curve.empty()) writeFileAtomic(d + "/discharge.csv", dischargeCsv(r_.curve));
-      writeSnapshot(d + "/final.facet", sim_.state(), snapshotInfo());
+      writeSnapshot(d + "/final.facet", b_.model, sim_.state(), snapshotInfo());
       if (sc_.output.vtk) writeVtk(d + "/final.vtk", b_.model, sim_.state(), b_.set_of);
       writeFileAtomic(d + "/summary.json", summaryJson(sc_, r_));
       say("outputs in " + d + "/: summary.json, log.txt, final.facet" +
@@ -430,7 +443,8 @@ class Runner {
           (snapshots_.count() ? ", snapshots/" : ""));
       writeFileAtomic(d + "/log.txt", log_);
     } catch (const std::exception& e) {
-      say(std::string("error writing the outputs: ") + e.what());
+      r_.output_error = std::string("error writing the outputs: ") + e.what();
+      say(r_.output_error);
     }
   }
 

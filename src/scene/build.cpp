@@ -5,11 +5,11 @@
 #include <random>
 #include <sstream>
 
+#include "io/text.h"
 #include "scene/scene.h"
 #include "shapes/mesh_io.h"
 
 namespace facet {
-
 void buildScene(const Scene& sc, BuiltScene& out) {
   Model& m = out.model;
   m = Model{};
@@ -21,6 +21,8 @@ void buildScene(const Scene& sc, BuiltScene& out) {
   // Particles: one shape per set, bodies in a random pouring order.
   std::vector<std::pair<int, int>> order;  // (set, shape)
   double maxBound = 0;
+  double volume = 0;        // of all the particles (m^3)
+  std::vector<int> shapes;  // model shape of each set
   for (size_t s = 0; s < sc.particles.size(); ++s) {
     const ParticleSet& p = sc.particles[s];
     Shape shape;
@@ -39,9 +41,25 @@ void buildScene(const Scene& sc, BuiltScene& out) {
       shape = makePolyhedron(lp.form.core, lp.form.rounding, p.name);
     }
     maxBound = std::max(maxBound, shape.bounding_radius);
-    const int id = m.addShape(shape);
-    for (int k = 0; k < p.count; ++k) order.emplace_back(static_cast<int>(s), id);
+    volume += shape.volume * p.count;
+    shapes.push_back(m.addShape(shape));
   }
+  // Refuse what cannot fit before a body is allocated (a count of millions would take
+  // gigabytes first).
+  if (sc.hopper.enabled && !sc.two_d) {
+    const HopperSpec& h = sc.hopper;
+    const double zw = h.wedgeHeight();
+    const double area = 0.5 * (h.width + h.orifice) * zw + h.width * (h.height - zw);  // (m^2)
+    const double silo = area * h.gap;
+    const double packed = volume / 0.6;  // random packing near 60 % solid
+    if (packed > silo)
+      throw SceneError(sc.path + ": particles cannot fit in the silo: " + fmt("%.4g", volume) +
+                       " m^3 of particles need about " + fmt("%.4g", packed) +
+                       " m^3 at 60 % packing, the silo holds " + fmt("%.4g", silo) + " m^3");
+  }
+  for (size_t s = 0; s < sc.particles.size(); ++s)
+    for (int k = 0; k < sc.particles[s].count; ++k)
+      order.emplace_back(static_cast<int>(s), shapes[s]);
   std::vector<int> fixedFirst, poured;
   for (size_t k = 0; k < order.size(); ++k)
     (sc.particles[order[k].first].positions.empty() ? poured : fixedFirst)

@@ -47,6 +47,7 @@ class TableReader {
       r.known(
           {"name", "seed", "dimension", "dt", "steps_per_contact", "gravity", "stages", "threads"});
       sc.name = r.text("name", fs::path(path).stem().string());
+      checkName(r, sc.name);
       const long threads = r.integer("threads", 0, 0);
       if (threads > 1024)
         r.fail("threads", "expected a thread count from 1 to 1024, or 0 for every core");
@@ -69,23 +70,48 @@ class TableReader {
       sc.options.gravity = r.vec3("gravity", Vec3(0, 0, -9.81), "m/s^2");
       if (const toml::node* n = r.get("stages")) {
         const toml::array* a = n->as_array();
-        if (!a)
+        if (!a || a->empty())
           r.fail("stages",
-                 "expected a list such as [\"fill\", \"settle\", \"open\", \"discharge\"]");
+                 "expected a list such as [\"fill\", \"settle\", \"open\", \"discharge\"] "
+                 "(leave the key out for the default)");
         for (const toml::node& e : *a) {
           const auto s = e.value_exact<std::string>();
           StageKind k;
           if (!s || !stageFromName(*s, k))
             r.fail("stages",
                    "each stage must be one of \"fill\" \"settle\" \"open\" \"discharge\" \"run\"");
+          if (sc.runs(k)) r.fail("stages", std::string("\"") + stageName(k) + "\" twice");
           sc.stages.push_back(k);
         }
+        // A discharge needs the gate opened before it; the gate opens once.
+        const auto at = [&](StageKind k) {
+          return std::find(sc.stages.begin(), sc.stages.end(), k) - sc.stages.begin();
+        };
+        if (sc.runs(StageKind::Discharge) && at(StageKind::Open) > at(StageKind::Discharge))
+          r.fail("stages", "\"discharge\" needs \"open\" before it (the gate is shut)");
+        if (sc.runs(StageKind::Fill) && at(StageKind::Fill) != 0)
+          r.fail("stages", "\"fill\" must come first (it places the poured particles)");
       }
       r.done();
     } else {
       sc.name = fs::path(path).stem().string();
     }
+    if (sc.name.empty() || sc.name.find_first_not_of(kNameChars) != std::string::npos ||
+        sc.name == "." || sc.name == "..")
+      throw SceneError(f + ": the file's name '" + sc.name +
+                       "' cannot name the output folder; give [scene] name");
     sc.options.two_d = sc.two_d;
+  }
+
+  // A scene's name names its output folder (out/<name>): a name, not a path.
+  static constexpr const char* kNameChars =
+      "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-+";
+  static void checkName(Reader& r, const std::string& name) {
+    if (name.empty() || name.find_first_not_of(kNameChars) != std::string::npos || name == "." ||
+        name == ".." || name.size() > 200)
+      r.fail("name",
+             "expected a name of letters, digits and . _ - + (it names the output folder "
+             "out/<name>, so no '/' and not '.' or '..')");
   }
 
   // [method]: contact model and guards
@@ -196,7 +222,12 @@ class TableReader {
       p.name = r.text("name", shape);
       if (!setNames.insert(p.name).second) r.fail("name", "two particle sets have this name");
       p.material = needMaterial(r, "material");
-      p.count = static_cast<int>(r.integer("count", 1, 1));
+      p.count = static_cast<int>(r.integer("count", 1, 1, kMaxParticles));
+      total_ += p.count;
+      if (total_ > kMaxParticles)
+        r.fail("count", "the sets add up to " + std::to_string(total_) +
+                            " particles; a scene holds at most " + std::to_string(kMaxParticles) +
+                            " (about 0.4 kB of memory each)");
       int sizes = 0;
       for (const char* k : {"diameter", "volume", "edge", "size_scale"}) sizes += r.has(k);
       if (sizes > 1) r.fail("diameter", "give only one of diameter, volume, edge, size_scale");
@@ -385,8 +416,8 @@ class TableReader {
                       : color == "spin" ? ColorMode::Spin
                                         : ColorMode::Set;
             v.speed_max = r.number("speed_max", 1, "m/s", Reader::Positive);
-            v.width = static_cast<int>(r.integer("width", 1280, 16));
-            v.height = static_cast<int>(r.integer("height", 720, 16));
+            v.width = static_cast<int>(r.integer("width", 1280, 16, 8192));
+            v.height = static_cast<int>(r.integer("height", 720, 16, 8192));
             if (v.width % 2 || v.height % 2 || v.width > 8192 || v.height > 8192)
               r.fail(
                   v.width % 2 || v.width > 8192 ? "width" : "height",
@@ -422,6 +453,7 @@ class TableReader {
   }
 
   const toml::table& root;
+  long total_ = 0;          // particles in the sets read so far
   const std::string& f;     // the file, for messages
   const std::string& path;  // the same file, for its name
   Scene& sc;

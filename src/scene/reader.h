@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <string>
@@ -65,12 +66,17 @@ class Reader {
     if (r == UnitInterval && !(v >= 0 && v <= 1)) fail(key, "expected a value in [0, 1]" + u);
     if (r == Fraction && !(v > 0 && v <= 1)) fail(key, "expected a value in (0, 1]" + u);
   }
-  long integer(const std::string& key, long def, long min) {
+  long integer(const std::string& key, long def, long min,
+               long max = std::numeric_limits<long>::max()) {
     const toml::node* n = get(key);
     if (!n) return def;
     const auto v = n->value_exact<int64_t>();
     if (!v) fail(key, "expected a whole number");
-    if (*v < min) fail(key, "expected a whole number >= " + std::to_string(min));
+    if (*v < min || *v > max)
+      fail(key, "expected a whole number " +
+                    (max == std::numeric_limits<long>::max()
+                         ? ">= " + std::to_string(min)
+                         : "from " + std::to_string(min) + " to " + std::to_string(max)));
     return static_cast<long>(*v);
   }
   std::string text(const std::string& key, const std::string& def,

@@ -87,6 +87,8 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
   sc.dir = fs::path(path).parent_path().string();
   std::error_code ec;
   if (!fs::exists(path, ec)) throw SceneError(path + ": no such scene file");
+  if (fs::is_directory(path, ec))
+    throw SceneError(path + ": is a folder; expected a scene file (.toml)");
   toml::table root;
   try {
     root = toml::parse_file(path);

@@ -36,6 +36,10 @@ struct MeasureSpec {
   double slide_onset = 1e-5;  // slide: displacement along the plane that marks slip (m)
 };
 
+// The most particles a scene may hold (about 0.4 kB of model and state each: 1e7 took
+// 4.2 GB).
+constexpr long kMaxParticles = 1000000;
+
 struct ParticleSet {
   std::string name;
   enum Form { Sphere, Disc, Mesh } form = Sphere;
@@ -141,12 +145,13 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
 // The model of a scene with the bookkeeping the stages need.
 struct BuiltScene {
   Model model;
-  std::vector<int> particles;      // body indices of the particles, in pouring order
-  std::vector<int> set_of;         // per body: particle set index, -1 for walls
-  int gate = -1;                   // body index of the orifice gate, -1 if none
-  double exit_z = -1e300;          // below this a particle is discharged (m)
-  double total_mass = 0;           // (kg)
-  std::vector<std::string> notes;  // mesh warnings and derived facts, for the summary
+  std::vector<int> particles;         // body indices of the particles, in pouring order
+  std::vector<int> set_of;            // per body: particle set index, -1 for walls
+  int gate = -1;                      // body index of the orifice gate, -1 if none
+  double exit_z = -1e300;             // below this a particle is discharged (m)
+  double total_mass = 0;              // (kg)
+  std::vector<std::string> notes;     // mesh warnings and derived facts, for the summary
+  std::vector<std::string> warnings;  // what checkFit found suspicious (run/describe.h)
 };
 
 // Builds the model; chooses dt when auto. Throws SceneError (with the file) or ModelError.
