@@ -6,4 +6,4 @@ cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
-./build/facet run scenes/demo.toml --out out/demo
+./build/facet run scenes/demo.toml --out out/demo --replace

@@ -99,7 +99,9 @@ RUN_THREADS = 0
 def run_one(facet, scene, out, sets, seed, reuse=False, start=None):
     if reuse and os.path.exists(os.path.join(out, "summary.json")):
         return read_run(out)
-    cmd = [facet, "run", scene, "--quiet", "--out", out, "--threads", str(RUN_THREADS),
+    # --replace: a run that did not finish before (no summary) starts again from nothing.
+    cmd = [facet, "run", scene, "--quiet", "--replace", "--out", out, "--threads",
+           str(RUN_THREADS),
            "--set", f"scene.seed={seed}",
            "--set", "output.snapshot_interval=0", "--set", "output.vtk=false",
            "--set", "render.fps=0"]
