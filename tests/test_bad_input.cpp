@@ -11,6 +11,7 @@
 #include "io/snapshot.h"
 #include "run/describe.h"
 #include "run/runner.h"
+#include "shapes/mesh_io.h"
 
 using namespace facet;
 using Catch::Matchers::Contains;
@@ -209,4 +210,37 @@ TEST_CASE("bad input: an output folder is locked while written, and never mixes 
   CHECK_NOTHROW(OutputFolder(dir, false));
   std::ofstream(scratch("a_file")) << "x";
   CHECK_THROWS_WITH(OutputFolder(scratch("a_file"), false), Contains("is not a folder"));
+}
+
+TEST_CASE(
+    "bad input: rotation and tilt turn a mesh as its file draws it, not its principal "
+    "axes",
+    "[badinput]") {
+  // The d10's two equal moments leave its principal axes free about z: facet's come out
+  // turned 90 degrees from the file's. A rotation worked out from the file must place the
+  // file's vertices where the file's geometry says.
+  const std::string d10 = std::string(FACET_SOURCE_DIR) + "/shapes/d10_rounded.obj";
+  const MeshShape file = loadMeshShape(d10);
+  for (const std::string& turn :
+       {std::string("particles.d6.rotation=[1, 2, 3, 40]"), std::string("particles.d6.tilt=25")}) {
+    INFO(turn);
+    Scene sc = loadScene(kDrop, {"particles.d6.shape=\"../shapes/d10_rounded.obj\"", turn});
+    BuiltScene b;
+    buildScene(sc, b);
+    const Body& body = b.model.bodies[b.particles[0]];
+    const Shape& sh = b.model.shapes[body.shape];
+    const Quat turnq =
+        sc.particles[0].rotation_deg != 0
+            ? Quat(Eigen::AngleAxisd(sc.particles[0].rotation_deg * kPi / 180,
+                                     sc.particles[0].rotation_axis))
+            : Quat(Eigen::AngleAxisd(sc.particles[0].tilt_deg * kPi / 180, Vec3::UnitY()));
+    // Every file vertex, turned about the centre of mass, is a vertex of the placed body.
+    for (const Vec3& v : file.hull.verts()) {
+      const Vec3 want = turnq * (v - sh.input_com) + body.x0;
+      double best = 1e300;
+      for (const Vec3& c : sh.core.verts())
+        best = std::min(best, (body.q0 * c + body.x0 - want).norm());
+      CHECK(best < 1e-9);  // m: round-off of the centre of mass (1e-12 m); the bug was mm
+    }
+  }
 }

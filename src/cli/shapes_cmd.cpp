@@ -123,6 +123,14 @@ int info(int argc, char** argv) {
   std::printf("principal moments of inertia: %.6g %.6g %.6g kg m^2 (about the centre of mass)\n",
               I.x(), I.y(), I.z());
   std::printf("bounding radius: %.6g m (about the centre of mass)\n", s.bounding_radius);
+  const Mat3& A = s.input_axes;
+  std::printf("centre of mass in the file's frame: %.6g %.6g %.6g m\n", s.input_com.x(),
+              s.input_com.y(), s.input_com.z());
+  std::printf(
+      "principal axes in the file's frame (body x, y, z): (%.4f %.4f %.4f) (%.4f %.4f %.4f) "
+      "(%.4f %.4f %.4f)\n  a scene's rotation and tilt turn the shape as the file draws it, "
+      "about its centre of mass\n",
+      A(0, 0), A(1, 0), A(2, 0), A(0, 1), A(1, 1), A(2, 1), A(0, 2), A(1, 2), A(2, 2));
   return 0;
 }
 

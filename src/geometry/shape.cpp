@@ -57,6 +57,8 @@ Shape makePolyhedron(const ConvexPolyhedron& core, double rounding, const std::s
   s.volume = mp.volume;
   s.inertia_per_density = diagonal ? Vec3(J.diagonal()) : mp.principalPerDensity;
   s.bounding_radius = s.core.boundingRadius() + rounding;
+  s.input_axes = R;
+  s.input_com = mp.com;
   if (to_body_R) *to_body_R = R;
   if (to_body_c) *to_body_c = mp.com;
   return s;

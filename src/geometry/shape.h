@@ -32,6 +32,11 @@ struct Shape {
   double volume = 0;           // (m^3)
   Vec3 inertia_per_density = Vec3::Zero();  // principal moments / density (m^5)
   bool thin = false;  // a flat polygon (triangle-mesh wall piece); both sides solid
+  // Where the body frame sits in the frame the shape was given in (a mesh file's): columns
+  // are the principal axes in input coordinates, input_com the centre of mass there (m).
+  // Rotations in a scene act in the input frame: q_body = q_scene * Quat(input_axes).
+  Mat3 input_axes = Mat3::Identity();
+  Vec3 input_com = Vec3::Zero();
 };
 
 // How far shape `s`, rotated by q, reaches from its centre along the unit direction n (m):

@@ -75,9 +75,12 @@ void buildScene(const Scene& sc, BuiltScene& out) {
     out.particles.push_back(body);
     if (!p.positions.empty()) {
       m.bodies[body].x0 = p.positions[setCounter[s]];
-      m.bodies[body].q0 = p.rotation_deg != 0
-                              ? Quat(Eigen::AngleAxisd(p.rotation_deg * kPi / 180, p.rotation_axis))
-                              : Quat(Eigen::AngleAxisd(p.tilt_deg * kPi / 180, Vec3::UnitY()));
+      // rotation and tilt turn the shape as its file draws it (the input frame), not its
+      // principal axes, which are arbitrary where two moments are equal (a d10's).
+      const Quat turn = p.rotation_deg != 0
+                            ? Quat(Eigen::AngleAxisd(p.rotation_deg * kPi / 180, p.rotation_axis))
+                            : Quat(Eigen::AngleAxisd(p.tilt_deg * kPi / 180, Vec3::UnitY()));
+      m.bodies[body].q0 = (turn * Quat(m.shapes[shape].input_axes)).normalized();
     }
     ++setCounter[s];
     out.total_mass += m.bodies[body].mass;
