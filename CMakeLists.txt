@@ -2,6 +2,18 @@ cmake_minimum_required(VERSION 3.18)
 project(facet VERSION 0.1 LANGUAGES CXX)
 
 option(FACET_BUILD_TESTS "Build the Catch2 test program" ON)
+# Bad-input builds (scripts/sanitize.sh, scripts/fuzz.sh): AddressSanitizer and
+# UndefinedBehaviorSanitizer on everything; FACET_FUZZ (clang) adds the libFuzzer targets.
+option(FACET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FACET_FUZZ "Build the libFuzzer targets (tests/fuzz; clang only)" OFF)
+if(FACET_SANITIZE OR FACET_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(FACET_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -118,6 +130,17 @@ if(FACET_RENDER)
   target_compile_definitions(facet PRIVATE FACET_HAVE_RENDER)
 endif()
 target_compile_options(facet PRIVATE ${FACET_WARNINGS})
+
+if(FACET_FUZZ)
+  # Each target reads one input as a file and must end in an error or a result, never a
+  # crash, a hang or a sanitizer report.
+  foreach(target scene mesh snapshot)
+    add_executable(fuzz_${target} tests/fuzz/fuzz_${target}.cpp)
+    target_link_libraries(fuzz_${target} PRIVATE facet_scene)
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+    target_compile_definitions(fuzz_${target} PRIVATE FACET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  endforeach()
+endif()
 
 if(FACET_BUILD_TESTS)
   find_package(Catch2 2 REQUIRED)

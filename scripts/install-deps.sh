@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package facet needs to build, test, render and chart.
+# Installs every Debian 12 package facet needs to build, test, render and chart, and clang
+# with its sanitizer and libFuzzer runtimes for scripts/fuzz.sh.
 # Run as root on a fresh machine: bash scripts/install-deps.sh
 set -euo pipefail
 PACKAGES=(
@@ -11,6 +12,7 @@ PACKAGES=(
   catch2
   libtomlplusplus-dev nlohmann-json3-dev
   python3 python3-matplotlib
+  clang libclang-rt-14-dev libomp-14-dev
 )
 if [ "$(id -u)" -ne 0 ]; then
   echo "install-deps.sh: must run as root (it calls apt-get)" >&2

@@ -447,3 +447,35 @@ TEST_CASE("discs: a cylinder's inertia, contacts of a circle, 2D only", "[shapes
   model.options.dt = 1e-6;
   CHECK_THROWS_WITH(model.finalize(), Contains("2D"));
 }
+
+TEST_CASE(
+    "meshes: every input the fuzzer crashed or hung assimp with is an error or a "
+    "valid shape",
+    "[shapes][badinput]") {
+  // tests/data/fuzz_crashes/: inputs scripts/fuzz.sh found (mesh_*: the mesh loader). Each
+  // read to the end (facet's PLY reader) gives an error naming the file or a closed shape.
+  int n = 0, errors = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(FACET_SOURCE_DIR) +
+                                                           "/tests/data/fuzz_crashes")) {
+    if (e.path().filename().string().rfind("mesh_", 0) != 0) continue;
+    ++n;
+    const std::string path = e.path().string();
+    INFO(path);
+    try {
+      const MeshShape m = loadMeshShape(path);
+      CHECK(m.hull_volume > 0);
+      CHECK(std::isfinite(m.hull_volume));
+    } catch (const MeshError& err) {
+      ++errors;
+      CHECK_THAT(err.what(), Contains(path));
+    }
+    try {
+      const TriangleMesh t = readTriangleMesh(path, 1.0, nullptr, false);
+      CHECK(!t.tris.empty());
+    } catch (const MeshError& err) {
+      CHECK_THAT(err.what(), Contains(path));
+    }
+  }
+  CHECK(n >= 4);
+  CHECK(errors >= 3);  // the list of two, the bad first line, the header's non-text bytes
+}

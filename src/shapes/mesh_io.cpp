@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <memory>
 #include <numeric>
 #include <set>
 #include <sstream>
@@ -129,18 +130,23 @@ void readCoreTag(const std::string& path, double scale, MeshShape* s) {
   }
 }
 
-// assimp's PLY reader trusts the header: a binary header on an ASCII body, or a face index
-// past the vertices, crash it, and a file without end_header makes it spin. So a PLY file
-// (by its magic, whatever its name) is read through once here first: header, element
-// sizes against the file's length, every face index against the vertex count.
-class PlyCheck {
+// facet reads PLY itself: assimp's PLY reader trusts the header (a binary header on an
+// ASCII body, a face index past the vertices or a list of two crash it; a file without
+// end_header makes it spin), and a check beside it can disagree with it on where a
+// binary body starts. This reader takes a file (by its name or its magic) line by line and
+// byte by byte as the format says, checks every count and index, and keeps the vertices
+// and the faces.
+class PlyReader {
  public:
-  PlyCheck(const std::string& path, const std::string& data) : path_(path), data_(data) {}
+  PlyReader(const std::string& path, const std::string& data) : path_(path), data_(data) {}
+
+  std::vector<Vec3> verts;              // (file units)
+  std::vector<std::vector<int>> faces;  // vertex indices, as the file orders them
 
   void run() {
     header();
     if (format_ == "ascii") {
-      body(&PlyCheck::asciiValue);
+      body(&PlyReader::asciiValue);
       return;
     }
     const size_t look = std::min<size_t>(256, data_.size() - pos_);
@@ -151,7 +157,7 @@ class PlyCheck {
         });
     if (text)
       bad("the header says " + format_ + " but the body is ASCII text (write 'format ascii 1.0')");
-    body(&PlyCheck::binaryValue);
+    body(&PlyReader::binaryValue);
   }
 
  private:
@@ -177,9 +183,23 @@ class PlyCheck {
   }
 
   void header() {
-    const size_t end = data_.find("end_header");
-    if (end == std::string::npos || end > (1 << 20))
+    // The header is lines of text ending in a line 'end_header' of its own.
+    size_t end = std::string::npos;
+    for (size_t at = data_.find("\nend_header"); at != std::string::npos && at < (1 << 20);
+         at = data_.find("\nend_header", at + 1)) {
+      const size_t after = at + 11;
+      if (after < data_.size() && (data_[after] == '\n' || data_[after] == '\r')) {
+        end = at + 1;
+        break;
+      }
+    }
+    if (end == std::string::npos)
       bad("no 'end_header' line in the first megabyte (a truncated or damaged header)");
+    for (size_t k = 0; k < end; ++k) {
+      const unsigned char c = static_cast<unsigned char>(data_[k]);
+      if (!(std::isprint(c) || c == '\n' || c == '\r' || c == '\t'))
+        bad("the header holds a byte that is not text, at byte " + std::to_string(k));
+    }
     size_t eol = data_.find('\n', end);
     if (eol == std::string::npos) bad("nothing follows 'end_header'");
     pos_ = eol + 1;
@@ -197,7 +217,17 @@ class PlyCheck {
         continue;
       }
       const std::string at = " (header line " + std::to_string(n) + ": '" + line + "')";
+      // Every line but a comment has exactly its words.
+      const auto words = [&](int want) {
+        std::istringstream c(line);
+        std::string t;
+        int have = 0;
+        while (c >> t) ++have;
+        if (have != want)
+          bad("'" + key + "' takes " + std::to_string(want - 1) + " words after it" + at);
+      };
       if (key == "format") {
+        words(3);
         w >> format_;
         if (format_ != "ascii" && format_ != "binary_little_endian" &&
             format_ != "binary_big_endian")
@@ -206,6 +236,7 @@ class PlyCheck {
               "binary_big_endian" +
               at);
       } else if (key == "element") {
+        words(3);
         Element e;
         if (!(w >> e.name >> e.count)) bad("an element needs a name and a count" + at);
         elements_.push_back(e);
@@ -215,9 +246,11 @@ class PlyCheck {
         std::string t;
         w >> t;
         if (t == "list") {
+          words(5);
           w >> p.count_type >> p.type >> p.name;
           if (!typeSize(p.count_type) || !typeSize(p.type)) bad("unknown list type" + at);
         } else {
+          words(3);
           p.type = t;
           w >> p.name;
           if (!typeSize(p.type)) bad("unknown property type '" + t + "'" + at);
@@ -228,8 +261,24 @@ class PlyCheck {
       }
     }
     if (format_.empty()) bad("no 'format' line in the header");
-    for (const Element& e : elements_)
-      if (e.name == "vertex") vertices_ = e.count;
+    bool hasVertex = false;
+    for (const Element& e : elements_) {
+      if (e.name == "vertex") {
+        hasVertex = true;
+        vertices_ = e.count;
+        for (const char* c : {"x", "y", "z"}) {
+          const auto has = [&](const Property& p) { return p.name == c && p.count_type.empty(); };
+          if (std::none_of(e.props.begin(), e.props.end(), has))
+            bad(std::string("the vertex element has no scalar property '") + c + "'");
+        }
+      }
+      if (e.name == "face" && std::none_of(e.props.begin(), e.props.end(), [](const Property& p) {
+            return !p.count_type.empty() &&
+                   (p.name == "vertex_indices" || p.name == "vertex_index");
+          }))
+        bad("the face element has no list property 'vertex_indices'");
+    }
+    if (!hasVertex) bad("no 'element vertex' in the header");
     // Every element record takes at least one byte: refuse counts the file cannot hold
     // before anything is allocated for them.
     for (const Element& e : elements_) {
@@ -241,17 +290,29 @@ class PlyCheck {
     }
   }
 
-  // Each reads one value of type t at pos_ and returns it as a double.
+  // Each reads one value of type t at pos_ and returns it as a double. ASCII keeps to the
+  // line: a record is one line, as assimp reads it, with plain decimal numbers only.
   double asciiValue(const std::string&) {
-    while (pos_ < data_.size() && std::isspace(static_cast<unsigned char>(data_[pos_]))) ++pos_;
+    while (pos_ < data_.size() &&
+           (data_[pos_] == ' ' || data_[pos_] == '\t' || data_[pos_] == '\r'))
+      ++pos_;
     if (pos_ >= data_.size()) short_body();
-    const char* start = data_.c_str() + pos_;
+    if (data_[pos_] == '\n') bad("a record has too few values on its line (" + at() + ")");
+    const size_t end = data_.find_first_of(" \t\r\n", pos_);
+    const std::string token = data_.substr(pos_, end == std::string::npos ? end : end - pos_);
     char* stop = nullptr;
-    const double v = std::strtod(start, &stop);
-    if (stop == start)
-      bad("a value in the body is not a number, near byte " + std::to_string(pos_));
-    pos_ += static_cast<size_t>(stop - start);
+    const double v = std::strtod(token.c_str(), &stop);
+    if (token.find_first_not_of("0123456789+-.eE") != std::string::npos ||
+        stop != token.c_str() + token.size() || !std::isfinite(v))
+      bad("'" + token.substr(0, 40) + "' is not a finite decimal number (" + at() + ")");
+    pos_ += token.size();
     return v;
+  }
+
+  // Where pos_ is, for messages: the body's line (ASCII) or byte.
+  std::string at() const {
+    if (format_ != "ascii") return "byte " + std::to_string(pos_);
+    return "line " + std::to_string(1 + std::count(data_.begin(), data_.begin() + pos_, '\n'));
   }
 
   double binaryValue(const std::string& t) {
@@ -281,27 +342,53 @@ class PlyCheck {
         "the header says)");
   }
 
-  void body(double (PlyCheck::*value)(const std::string&)) {
+  void body(double (PlyReader::*value)(const std::string&)) {
+    const bool ascii = format_ == "ascii";
     for (const Element& e : elements_)
-      for (uint64_t r = 0; r < e.count; ++r)
-        for (const Property& p : e.props) {
-          if (p.count_type.empty()) {
-            (this->*value)(p.type);
-            continue;
-          }
-          const double n = (this->*value)(p.count_type);
-          if (!(n >= 0) || n != std::floor(n) || n > 1e6)
-            bad("a list length of " + std::to_string(n) + " in " + e.name + " " +
-                std::to_string(r));
-          for (int k = 0; k < static_cast<int>(n); ++k) {
-            const double v = (this->*value)(p.type);
-            if (e.name == "face" &&
-                (v < 0 || v >= static_cast<double>(vertices_) || v != std::floor(v)))
-              bad("face " + std::to_string(r) + " uses vertex " +
-                  std::to_string(static_cast<long long>(v)) + ", but there are " +
-                  std::to_string(vertices_) + " vertices (numbered from 0)");
-          }
-        }
+      for (uint64_t r = 0; r < e.count; ++r) {
+        if (ascii)  // blank lines between records
+          while (pos_ < data_.size() && std::isspace(static_cast<unsigned char>(data_[pos_])))
+            ++pos_;
+        record(value, e, r);
+        if (!ascii) continue;
+        while (pos_ < data_.size() &&
+               (data_[pos_] == ' ' || data_[pos_] == '\t' || data_[pos_] == '\r'))
+          ++pos_;
+        if (pos_ < data_.size() && data_[pos_] != '\n')
+          bad(e.name + " " + std::to_string(r) + " has more values on its line than its " +
+              std::to_string(e.props.size()) + " properties (" + at() + ")");
+      }
+  }
+
+  void record(double (PlyReader::*value)(const std::string&), const Element& e, uint64_t r) {
+    const bool vertex = e.name == "vertex", face = e.name == "face";
+    Vec3 x = Vec3::Zero();
+    if (face) faces.emplace_back();
+    for (const Property& p : e.props) {
+      if (p.count_type.empty()) {
+        const double v = (this->*value)(p.type);
+        if (vertex && p.name.size() == 1 && p.name[0] >= 'x' && p.name[0] <= 'z')
+          x[p.name[0] - 'x'] = v;
+        continue;
+      }
+      const bool indices = face && (p.name == "vertex_indices" || p.name == "vertex_index");
+      const double n = (this->*value)(p.count_type);
+      if (!(n >= 0) || n != std::floor(n) || n > 1e6)
+        bad("a list length of " + std::to_string(n) + " in " + e.name + " " + std::to_string(r));
+      if (indices && n < 3)
+        bad("face " + std::to_string(r) + " has " + std::to_string(static_cast<int>(n)) +
+            " vertices; a face needs at least 3 (" + at() + ")");
+      for (int k = 0; k < static_cast<int>(n); ++k) {
+        const double v = (this->*value)(p.type);
+        if (!indices) continue;
+        if (v < 0 || v >= static_cast<double>(vertices_) || v != std::floor(v))
+          bad("face " + std::to_string(r) + " uses vertex " +
+              std::to_string(static_cast<long long>(v)) + ", but there are " +
+              std::to_string(vertices_) + " vertices (numbered from 0)");
+        faces.back().push_back(static_cast<int>(v));
+      }
+    }
+    if (vertex) verts.push_back(x);
   }
 
   const std::string& path_;
@@ -312,15 +399,21 @@ class PlyCheck {
   size_t pos_ = 0;
 };
 
-void checkPly(const std::string& path) {
+// Reads `path` if it is a PLY file (by name or magic) into *reader; false for other files.
+bool readPly(const std::string& path, std::unique_ptr<PlyReader>* reader, std::string* data) {
   std::ifstream in(path, std::ios::binary);
   char magic[4] = {};
   in.read(magic, 4);
-  if (std::string(magic, 3) != "ply" || (magic[3] != '\n' && magic[3] != '\r')) return;
+  // assimp takes a file for PLY by its name or by these three letters: so does facet.
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (std::string(magic, 3) != "ply" && ext != ".ply") return false;
   std::ostringstream all;
   all << std::ifstream(path, std::ios::binary).rdbuf();
-  const std::string data = all.str();
-  PlyCheck(path, data).run();
+  *data = all.str();
+  *reader = std::make_unique<PlyReader>(path, *data);
+  (*reader)->run();
+  return true;
 }
 
 }  // namespace
@@ -337,31 +430,37 @@ TriangleMesh readTriangleMesh(const std::string& path, double scale, int* file_v
   if (!std::ifstream(path).good()) fail(path, "cannot be opened for reading");
   if (fs::file_size(path, ec) == 0) fail(path, "the file is empty");
 
-  checkPly(path);
-  Assimp::Importer importer;
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
-                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  // DropNormals lets ASCII STL corners weld (their per-face normals keep them apart otherwise).
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_DropNormals |
-                aiProcess_PreTransformVertices | aiProcess_SortByPType);
-  if (!scene) fail(path, std::string("cannot be read as a mesh: ") + importer.GetErrorString());
-
   std::vector<Vec3> raw;
   std::vector<std::array<int, 3>> rawTris;
-  for (unsigned mi = 0; mi < scene->mNumMeshes; ++mi) {
-    const aiMesh* am = scene->mMeshes[mi];
-    const int base = static_cast<int>(raw.size());
-    for (unsigned v = 0; v < am->mNumVertices; ++v) {
-      const aiVector3D& q = am->mVertices[v];
-      raw.push_back(scale * Vec3(q.x, q.y, q.z));
-    }
-    for (unsigned f = 0; f < am->mNumFaces; ++f) {
-      const aiFace& af = am->mFaces[f];
-      if (af.mNumIndices != 3) continue;
-      rawTris.push_back({base + static_cast<int>(af.mIndices[0]),
-                         base + static_cast<int>(af.mIndices[1]),
-                         base + static_cast<int>(af.mIndices[2])});
+  std::unique_ptr<PlyReader> ply;
+  std::string plyData;
+  if (readPly(path, &ply, &plyData)) {
+    for (const Vec3& v : ply->verts) raw.push_back(scale * v);
+    for (const std::vector<int>& f : ply->faces)  // polygons as fans, as assimp does
+      for (size_t k = 2; k < f.size(); ++k) rawTris.push_back({f[0], f[k - 1], f[k]});
+  } else {
+    Assimp::Importer importer;
+    importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
+                                aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+    // DropNormals lets ASCII STL corners weld (their per-face normals keep them apart).
+    const aiScene* scene = importer.ReadFile(
+        path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_DropNormals |
+                  aiProcess_PreTransformVertices | aiProcess_SortByPType);
+    if (!scene) fail(path, std::string("cannot be read as a mesh: ") + importer.GetErrorString());
+    for (unsigned mi = 0; mi < scene->mNumMeshes; ++mi) {
+      const aiMesh* am = scene->mMeshes[mi];
+      const int base = static_cast<int>(raw.size());
+      for (unsigned v = 0; v < am->mNumVertices; ++v) {
+        const aiVector3D& q = am->mVertices[v];
+        raw.push_back(scale * Vec3(q.x, q.y, q.z));
+      }
+      for (unsigned f = 0; f < am->mNumFaces; ++f) {
+        const aiFace& af = am->mFaces[f];
+        if (af.mNumIndices != 3) continue;
+        rawTris.push_back({base + static_cast<int>(af.mIndices[0]),
+                           base + static_cast<int>(af.mIndices[1]),
+                           base + static_cast<int>(af.mIndices[2])});
+      }
     }
   }
   if (file_vertices) *file_vertices = static_cast<int>(raw.size());

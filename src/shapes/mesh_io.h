@@ -36,7 +36,8 @@ struct MeshShape {
   std::vector<std::string> warnings;  // non-convex, re-oriented winding, dropped triangles
 };
 
-// Reads OBJ, STL (ASCII and binary), PLY, OFF and whatever else assimp knows. Throws
+// Reads OBJ, STL (ASCII and binary), OFF and whatever else assimp knows, and PLY (ASCII and
+// binary, either byte order) with facet's own reader, which checks every count and index. Throws
 // MeshError for a missing, unreadable, empty, open, non-manifold, too small or flat mesh.
 // `closed` false accepts open surfaces (wall meshes such as a funnel).
 TriangleMesh readTriangleMesh(const std::string& path, double scale = 1.0,
