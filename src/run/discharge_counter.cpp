@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "scene/scene.h"
 
@@ -15,7 +16,12 @@ DischargeCounter::DischargeCounter(const Scene& scene, const BuiltScene& built, 
       last_out_(std::max(open_time, now)),
       next_sample_(now),
       discharged_(discharged),
-      mass_(mass) {}
+      mass_(mass),
+      last_z_(built.model.bodies.size(), std::numeric_limits<double>::quiet_NaN()),
+      crossed_(built.model.bodies.size(), -1.0),
+      last_t_(now),
+      passed_before_(discharged),
+      passed_mass_before_(mass) {}
 
 void DischargeCounter::sample(double t) {
   curve_.push_back({t - open_time_, discharged_, mass_, mass_ / built_.total_mass});
@@ -30,17 +36,25 @@ DischargeCounter::Verdict DischargeCounter::update(double t, const std::vector<V
   for (int i : built_.particles) {
     if (!active(i)) continue;
     const double z = x[i].z();
+    const double z0 = last_z_[i];
+    last_z_[i] = z;
+    if (z >= 0)
+      crossed_[i] = -1;        // above the plane (again): a later crossing is the one that counts
+    else if (crossed_[i] < 0)  // crossed going down since the last update (or first seen below)
+      crossed_[i] = z0 >= 0 && t > last_t_ ? last_t_ + (t - last_t_) * z0 / (z0 - z) : t;
     if (z < built_.exit_z) {
       remove(i);
       ++discharged_;
       mass_ += built_.model.bodies[i].mass;
       last_out_ = t;
+      passed_.push_back({crossed_[i], built_.model.bodies[i].mass});
       continue;
     }
     ++remaining_;
     if (z < 0) in_transit = true;
   }
   if (in_transit) last_out_ = t;
+  last_t_ = t;
   if (t >= next_sample_ - 1e-12) {
     sample(t);
     next_sample_ += scene_.output.curve_interval;
@@ -53,6 +67,31 @@ DischargeCounter::Verdict DischargeCounter::update(double t, const std::vector<V
   for (int i : built_.particles)
     if (active(i) && std::abs(x[i].x()) < 0.5 * scene_.hopper.orifice) ++over_;
   return over_ > 0 ? Verdict::Blocked : Verdict::Stopped;
+}
+
+std::vector<CurvePoint> DischargeCounter::curve() const {
+  std::vector<Passage> by_time = passed_;
+  std::sort(by_time.begin(), by_time.end(),
+            [](const Passage& a, const Passage& b) { return a.t < b.t; });
+  std::vector<CurvePoint> c = curve_;
+  size_t k = 0;
+  int n = passed_before_;
+  double m = passed_mass_before_;
+  for (CurvePoint& p : c) {
+    for (; k < by_time.size() && by_time[k].t <= p.t + open_time_ + 1e-12; ++k)
+      ++n, m += by_time[k].mass;
+    p.passed = n;
+    p.passed_mass = m;
+    p.passed_fraction = built_.total_mass > 0 ? m / built_.total_mass : 0;
+  }
+  return c;
+}
+
+double DischargeCounter::firstThrough() const {
+  double first = -1;
+  for (const Passage& p : passed_)
+    if (first < 0 || p.t < first) first = p.t;
+  return first < 0 ? -1 : first - open_time_;
 }
 
 }  // namespace facet

@@ -1,8 +1,10 @@
 // Counting a discharge: the one counter that the run's discharge stage, the benchmarks and
 // Bullet's dynamics baseline all use. A particle is out when its centre is exit_depth below
-// the orifice (z < exit_z); the blockage clock waits while a particle is below the orifice
-// plane (on its way out); with none out for blocked_after, the flow is blocked if particles
-// rest over the orifice, else stopped (dead zones beside it).
+// the orifice (z < exit_z) and is removed then; it counts as past the orifice at the time
+// its centre last crossed the orifice plane (z = 0) going down, found by linear
+// interpolation between updates (result.h, CurvePoint). The blockage clock waits while a
+// particle is below the orifice plane (on its way out); with none out for blocked_after,
+// the flow is blocked if particles rest over the orifice, else stopped (dead zones).
 #pragma once
 #include <functional>
 #include <vector>
@@ -27,7 +29,11 @@ class DischargeCounter {
                  const std::function<void(int)>& remove);
   void sample(double t);  // a curve point at t (the last one, when the stage ends)
 
-  const std::vector<CurvePoint>& curve() const { return curve_; }
+  // The curve with both clocks filled in (the "passed" columns need the removals after
+  // each point's time, so they are filled from the crossing times at the end).
+  std::vector<CurvePoint> curve() const;
+  // Time from the opening to the first crossing of a particle since removed (s), -1: none.
+  double firstThrough() const;
   int discharged() const { return discharged_; }
   double dischargedMass() const { return mass_; }  // (kg)
   int remaining() const { return remaining_; }     // active particles at the last update
@@ -41,6 +47,15 @@ class DischargeCounter {
   int discharged_, remaining_ = 0, over_ = 0;
   double mass_;
   std::vector<CurvePoint> curve_;
+  struct Passage {
+    double t, mass;  // crossing time (s), mass (kg)
+  };
+  std::vector<Passage> passed_;  // the removed particles' last downward crossings
+  std::vector<double> last_z_;   // per body: z at the last update (m), NaN before
+  std::vector<double> crossed_;  // per body: time of the last downward crossing, -1 if above
+  double last_t_ = 0;            // time of the last update (s)
+  int passed_before_;            // removed before this counter started (a restart)
+  double passed_mass_before_;    // (kg)
 };
 
 }  // namespace facet

@@ -1,5 +1,7 @@
 #include "run/result.h"
 
+#include <cmath>
+
 namespace facet {
 
 const char* outcomeName(Outcome o) {
@@ -34,6 +36,25 @@ SteadyFlow steadyFlow(const std::vector<CurvePoint>& curve) {
     f.count_rate = curve.back().particles / curve.back().t;
   }
   return f;
+}
+
+SteadyFlow steadyFlowPassed(const std::vector<CurvePoint>& curve) {
+  std::vector<CurvePoint> c = curve;
+  for (CurvePoint& p : c) p.particles = p.passed, p.mass = p.passed_mass;
+  return steadyFlow(c);
+}
+
+double timeToSteady(const std::vector<CurvePoint>& c, double rate, double window, double tol) {
+  if (!(rate > 0)) return -1;
+  size_t i = 0;
+  for (size_t j = 0; j < c.size(); ++j) {
+    while (i + 1 < j && c[j].t - c[i + 1].t >= window) ++i;
+    const double span = c[j].t - c[i].t;
+    if (span < window - 1e-9) continue;
+    const double slope = (c[j].passed_mass - c[i].passed_mass) / span;
+    if (std::abs(slope - rate) <= tol * rate) return c[j].t;
+  }
+  return -1;
 }
 
 }  // namespace facet

@@ -22,11 +22,18 @@ enum class Outcome {
 };
 const char* outcomeName(Outcome o);  // "complete", "blocked", "stopped", "time limit", ...
 
+// One point of the discharge curve. Two clocks: "discharged" counts a particle when it is
+// removed, exit_depth below the orifice (facet's bookkeeping); "passed" counts it at the
+// time its centre last crossed the orifice plane going down (the experiment's clock: a die
+// is discharged when it leaves the hopper). A particle that crosses and comes back up
+// counts once, at its last crossing, when it is finally removed.
 struct CurvePoint {
-  double t = 0;         // time since the gate opened (s)
-  int particles = 0;    // discharged so far
-  double mass = 0;      // (kg)
-  double fraction = 0;  // of the particles' total mass
+  double t = 0;                                 // time since the gate opened (s)
+  int particles = 0;                            // discharged (removed) so far
+  double mass = 0;                              // (kg)
+  double fraction = 0;                          // of the particles' total mass
+  int passed = 0;                               // past the orifice plane by t (and removed since)
+  double passed_mass = 0, passed_fraction = 0;  // (kg), (-)
 };
 
 struct StageStat {
@@ -52,8 +59,12 @@ struct RunResult {
   int particles = 0, discharged = 0;
   double discharged_mass = 0, fraction = 0;  // (kg), (-)
   bool blocked = false;
-  double blocked_at = -1;      // time since opening of the last particle out (s)
-  double flow_rate_mass = 0;   // over the steady part (kg/s)
+  double blocked_at = -1;     // time since opening of the last particle out (s)
+  double flow_rate_mass = 0;  // over the steady part (kg/s)
+  // On the orifice clock (CurvePoint's "passed"): the 20-80 % slope of that curve (kg/s),
+  // the time from opening to the first particle through the orifice and to the steady rate
+  // (timeToSteady) (s; -1: not reached).
+  double flow_rate_passed = 0, first_through = -1, steady_after = -1;
   double flow_rate_count = 0;  // (particles/s)
   std::vector<CurvePoint> curve;
   std::vector<StageStat> stages;  // what each stage cost
@@ -68,5 +79,13 @@ struct SteadyFlow {
   double count_rate = 0;  // (particles/s)
 };
 SteadyFlow steadyFlow(const std::vector<CurvePoint>& curve);
+// The same on the orifice clock (the "passed" columns).
+SteadyFlow steadyFlowPassed(const std::vector<CurvePoint>& curve);
+// The first time since opening at which the mass passed in the last `window` s, over that
+// window, comes within `tol` of `rate` (kg/s): the end of the first steady window (s), -1
+// if it never does.
+constexpr double kSteadyWindow = 0.1, kSteadyTolerance = 0.1;  // (s), (-)
+double timeToSteady(const std::vector<CurvePoint>& curve, double rate,
+                    double window = kSteadyWindow, double tol = kSteadyTolerance);
 
 }  // namespace facet

@@ -163,6 +163,8 @@ class Runner {
     const SteadyFlow f = steadyFlow(r_.curve);
     r_.flow_rate_mass = f.mass_rate;
     r_.flow_rate_count = f.count_rate;
+    r_.flow_rate_passed = steadyFlowPassed(r_.curve).mass_rate;
+    r_.steady_after = timeToSteady(r_.curve, r_.flow_rate_passed);
     report();
     writeOutputs();
     return r_;
@@ -216,6 +218,13 @@ class Runner {
                : "") +
           "; flow rate " + fmt("%.4g", r_.flow_rate_mass) + " kg/s, " +
           fmt("%.4g", r_.flow_rate_count) + " particles/s");
+    if (r_.first_through >= 0)
+      say("  past the orifice (the experiment's clock): the first " +
+          fmt("%.4g", r_.first_through) + " s after opening, flow rate " +
+          fmt("%.4g", r_.flow_rate_passed) + " kg/s" +
+          (r_.steady_after >= 0
+               ? ", steady (within 10 % over 0.1 s) by " + fmt("%.3g", r_.steady_after) + " s"
+               : ", never steady within 10 % over 0.1 s"));
     if (!measure_.active()) return;
     const MeasureResult& mr = r_.measured;
     if (mr.done)
@@ -417,6 +426,7 @@ class Runner {
     }
     count.sample(sim_.state().time);
     r_.curve = count.curve();
+    r_.first_through = count.firstThrough();
   }
 
   // Runs for [run] duration, or until the scene's measurement has its answer.

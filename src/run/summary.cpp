@@ -31,6 +31,10 @@ std::string summaryJson(const Scene& sc, const RunResult& r) {
   j["flow_rate_kg_per_s"] = num(r.flow_rate_mass);
   j["flow_rate_particles_per_s"] = num(r.flow_rate_count);
   j["last_out_after_opening_s"] = num(r.blocked_at);
+  // The orifice clock: counted when the centre last crossed the orifice plane going down.
+  j["flow_rate_past_orifice_kg_per_s"] = num(r.flow_rate_passed);
+  j["first_through_orifice_after_opening_s"] = num(r.first_through);
+  j["steady_rate_after_opening_s"] = num(r.steady_after);
   j["packing_height_m"] = num(r.packing_height);
   j["settle_kinetic_energy_per_particle_J"] = num(r.settle_ke);
   j["fill_end_s"] = num(r.fill_end);
@@ -55,10 +59,12 @@ std::string summaryJson(const Scene& sc, const RunResult& r) {
 
 std::string dischargeCsv(const std::vector<CurvePoint>& curve) {
   std::ostringstream c;
-  c << "time_since_open_s,particles_discharged,mass_discharged_kg,fraction_discharged\n";
+  c << "time_since_open_s,particles_discharged,mass_discharged_kg,fraction_discharged,"
+       "particles_past_orifice,mass_past_orifice_kg,fraction_past_orifice\n";
   c << std::setprecision(9);
   for (const CurvePoint& p : curve)
-    c << p.t << "," << p.particles << "," << p.mass << "," << p.fraction << "\n";
+    c << p.t << "," << p.particles << "," << p.mass << "," << p.fraction << "," << p.passed << ","
+      << p.passed_mass << "," << p.passed_fraction << "\n";
   return c.str();
 }
 
