@@ -87,3 +87,42 @@ TEST_CASE(
   CHECK(lead > 0.1);  // the old curve lagged by a tenth of a second of flow
   CHECK(r.curve.back().passed == 80);
 }
+
+TEST_CASE("sliding gate: a particle resting on it drops when the gate's edge passes under it",
+          "[discharge]") {
+  // A frictionless sphere (r = 5 mm) rests on the gate 1 cm right of the orifice's centre.
+  // The gate (orifice 4 cm, walls 1 cm) spans x = -3..3 cm and slides +x at 0.5 m/s from
+  // t = 0.1 s: its trailing edge passes under the sphere at 0.1 + 0.04 / 0.5 = 0.18 s.
+  std::string text =
+      scene("count = 1\npositions = [[0.01, 0, 0.00502]]", "[\"open\", \"discharge\"]") +
+      "[open]\ndelay = 0.1\ngate = \"slide\"\nspeed = 0.5\ndirection = \"x\"\n";
+  text.replace(text.find("friction = 0.3"), 14, "friction = 0.0");
+  const std::string dir = std::string(FACET_SCRATCH_DIR) + "/clock";
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/gate.toml";
+  std::ofstream(path) << text;
+  const Scene sc = loadScene(path);
+  BuiltScene b;
+  buildScene(sc, b);
+  double zRest = 0, zBefore = 0, zAfter = 0, xBefore = 0;
+  const int p = b.particles[0];
+  Probe probe(1e-3, [&](const Model&, const State& st) {
+    if (std::abs(st.time - 0.09) < 5e-4) zRest = st.x[p].z();
+    if (std::abs(st.time - 0.175) < 5e-4) zBefore = st.x[p].z(), xBefore = st.x[p].x();
+    if (std::abs(st.time - 0.21) < 5e-4) zAfter = st.x[p].z();
+  });
+  RunOptions o;
+  o.observers.push_back(&probe);
+  const RunResult r = runScene(sc, b, o);
+  INFO(r.message);
+  REQUIRE(r.outcome == Outcome::Complete);
+  CHECK_THAT(r.open_time, WithinAbs(0.1, 2 * r.dt));
+  CHECK(zRest > 0.0049);                        // resting on the gate (overlap m g / kn)
+  CHECK_THAT(zBefore, WithinAbs(zRest, 1e-5));  // still held 5 ms before the edge passes
+  CHECK_THAT(xBefore, WithinAbs(0.01, 1e-6));   // frictionless: not dragged
+  CHECK(zAfter < zRest - 0.002);                // 30 ms after, falling through
+  // It crosses the orifice plane about when it lost its support plus the fall of its
+  // radius: well after 0.18 s, well before an instant opening would have it (0.1 + 0.03 s).
+  CHECK(r.first_through > 0.08);
+  CHECK(r.first_through < 0.08 + 0.06);
+}

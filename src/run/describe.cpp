@@ -241,7 +241,13 @@ std::string describeScene(const Scene& sc, const BuiltScene& b) {
     if (s == StageKind::Settle)
       o << " (to " << sc.settle.ke_per_particle << " J per particle, at most " << sc.settle.max_time
         << " s)";
-    if (s == StageKind::Open) o << " (after " << sc.open.delay << " s)";
+    if (s == StageKind::Open)
+      o << " (after " << sc.open.delay << " s"
+        << (sc.open.slide ? std::string(", the gate sliding out along ") +
+                                (sc.open.direction.x() > 0 ? "+x" : "+y") + " at " +
+                                fmt("%.3g", sc.open.speed) + " m/s"
+                          : std::string(", the gate removed at once"))
+        << ")";
     if (s == StageKind::Discharge)
       o << " (at most " << sc.discharge.max_time << " s, blocked after "
         << sc.discharge.blocked_after

@@ -307,6 +307,10 @@ class Runner {
 
   void step() {
     sim_.step();
+    if (sim_.state().time >= gate_clear_at_) {  // a sliding gate, out of the way
+      sim_.deactivate(b_.gate);
+      gate_clear_at_ = 1e300;
+    }
     afterStep();
   }
 
@@ -375,9 +379,23 @@ class Runner {
     while (sim_.state().time - stage_t0_ < sc_.open.delay - 0.5 * r_.dt) {
       step();
     }
-    if (b_.gate >= 0) sim_.deactivate(b_.gate);
     r_.open_time = sim_.state().time;
-    say("open: the gate is removed at t = " + fmt("%.6g", r_.open_time) + " s");
+    if (b_.gate >= 0 && sc_.open.slide) {
+      // The gate slides its whole length (or depth) from now and is removed once clear.
+      Body& g = b_.model.bodies[b_.gate];
+      const Shape& gs = b_.model.shapes[g.shape];
+      const Vec3 d = sc_.open.direction;
+      const double travel = extentAlong(gs, g.q0, d) + extentAlong(gs, g.q0, -d);
+      g.motion.t_start = r_.open_time;
+      g.motion.t_end = r_.open_time + travel / sc_.open.speed;
+      gate_clear_at_ = g.motion.t_end;
+      say("open: the gate slides out along " + std::string(d.x() > 0 ? "+x" : "+y") + " at " +
+          fmt("%.3g", sc_.open.speed) + " m/s from t = " + fmt("%.6g", r_.open_time) +
+          " s, clear of the orifice after " + fmt("%.3g", travel / sc_.open.speed) + " s");
+    } else {
+      if (b_.gate >= 0) sim_.deactivate(b_.gate);
+      say("open: the gate is removed at t = " + fmt("%.6g", r_.open_time) + " s");
+    }
   }
 
   void discharge() {
@@ -467,6 +485,7 @@ class Runner {
   std::string log_;
   Clock::time_point start_;
   double stage_t0_ = 0;
+  double gate_clear_at_ = 1e300;  // when a sliding gate is clear and goes (s)
   std::vector<int> pending_;
   SnapshotInfo info_;
   Measurement measure_;

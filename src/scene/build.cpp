@@ -95,7 +95,16 @@ void buildScene(const Scene& sc, BuiltScene& out) {
     for (size_t k = 0; k < walls.pieces.size(); ++k) {
       const HopperWalls::Piece& p = walls.pieces[k];
       const int body = m.addWall(shape[p.shape], mat, p.x, p.q);
-      if (static_cast<int>(k) == walls.gate) out.gate = body;
+      if (static_cast<int>(k) == walls.gate) {
+        out.gate = body;
+        if (sc.open.slide) {
+          // Still until the open stage starts it (runner.cpp sets t_start and t_end).
+          m.bodies[body].mobility = Mobility::Kinematic;
+          m.bodies[body].motion.type = Motion::Linear;
+          m.bodies[body].motion.velocity = sc.open.speed * sc.open.direction;
+          m.bodies[body].motion.t_start = m.bodies[body].motion.t_end = 1e300;
+        }
+      }
     }
     out.exit_z = -sc.discharge.exit_depth - maxBound;
   }

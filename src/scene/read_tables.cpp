@@ -385,8 +385,15 @@ class TableReader {
       sc.settle.max_time = r.number("max_time", 3, "s", Reader::Positive);
       sc.settle.min_time = r.number("min_time", 0.05, "s", Reader::NonNegative);
     });
-    table("open", {"delay"},
-          [&](Reader& r) { sc.open.delay = r.number("delay", 0, "s", Reader::NonNegative); });
+    table("open", {"delay", "gate", "speed", "direction"}, [&](Reader& r) {
+      sc.open.delay = r.number("delay", 0, "s", Reader::NonNegative);
+      sc.open.slide = r.text("gate", "instant", {"instant", "slide"}) == "slide";
+      sc.open.speed = r.number("speed", 0.5, "m/s", Reader::Positive);
+      sc.open.direction =
+          r.text("direction", "x", {"x", "y"}) == "x" ? Vec3::UnitX() : Vec3::UnitY();
+      if (!sc.open.slide && (r.has("speed") || r.has("direction")))
+        r.fail(r.has("speed") ? "speed" : "direction", "applies to gate = \"slide\" only");
+    });
     table("discharge", {"max_time", "blocked_after", "exit_depth"}, [&](Reader& r) {
       sc.discharge.max_time = r.number("max_time", 10, "s", Reader::Positive);
       sc.discharge.blocked_after = r.number("blocked_after", 1, "s", Reader::Positive);

@@ -106,6 +106,12 @@ struct Scene {
   } settle;
   struct Open {
     double delay = 0;  // (s) after the previous stage
+    // How the gate goes: removed in one step, or pulled out sideways as a real slice
+    // hopper's plate is, at `speed` along +x (the orifice's length) or +y (across the gap),
+    // its friction acting on the particles while it moves; it is removed once clear.
+    bool slide = false;
+    double speed = 0.5;  // (m/s): a hand or a pneumatic cylinder pulls at 0.2 to 1 m/s
+    Vec3 direction = Vec3::UnitX();
   } open;
   struct Discharge {
     double max_time = 10;      // (s)
