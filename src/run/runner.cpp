@@ -249,6 +249,7 @@ class Runner {
 
   // Particles with positions start there; the rest wait for the fill stage.
   size_t prepare() {
+    if (b_.gate >= 0 && sc_.open.slide) slideGate(1e300);  // shut until the open stage
     const Model& m = b_.model;
     for (int i : b_.particles) {
       const ParticleSet& p = sc_.particles[b_.set_of[i]];
@@ -268,6 +269,8 @@ class Runner {
     if (in.scene != sc_.name)
       say("note: the snapshot is of scene '" + in.scene + "', this is '" + sc_.name + "'");
     sim_.restore(s);
+    // A sliding gate opened before the snapshot goes on from where the opening put it.
+    if (b_.gate >= 0 && sc_.open.slide) slideGate(in.open_time >= 0 ? in.open_time : 1e300);
     info_ = in;
     r_.open_time = in.open_time;
     r_.discharged = in.discharged;
@@ -381,21 +384,28 @@ class Runner {
     }
     r_.open_time = sim_.state().time;
     if (b_.gate >= 0 && sc_.open.slide) {
-      // The gate slides its whole length (or depth) from now and is removed once clear.
-      Body& g = b_.model.bodies[b_.gate];
-      const Shape& gs = b_.model.shapes[g.shape];
-      const Vec3 d = sc_.open.direction;
-      const double travel = extentAlong(gs, g.q0, d) + extentAlong(gs, g.q0, -d);
-      g.motion.t_start = r_.open_time;
-      g.motion.t_end = r_.open_time + travel / sc_.open.speed;
-      gate_clear_at_ = g.motion.t_end;
-      say("open: the gate slides out along " + std::string(d.x() > 0 ? "+x" : "+y") + " at " +
+      const double clear = slideGate(r_.open_time);
+      say("open: the gate slides out along " +
+          std::string(sc_.open.direction.x() > 0 ? "+x" : "+y") + " at " +
           fmt("%.3g", sc_.open.speed) + " m/s from t = " + fmt("%.6g", r_.open_time) +
-          " s, clear of the orifice after " + fmt("%.3g", travel / sc_.open.speed) + " s");
+          " s, clear of the orifice after " + fmt("%.3g", clear - r_.open_time) + " s");
     } else {
       if (b_.gate >= 0) sim_.deactivate(b_.gate);
       say("open: the gate is removed at t = " + fmt("%.6g", r_.open_time) + " s");
     }
+  }
+
+  // A sliding gate moves its whole length (or depth) from t0 and is removed once clear;
+  // t0 = 1e300 keeps it still. Returns when it is clear (s).
+  double slideGate(double t0) {
+    Body& g = b_.model.bodies[b_.gate];
+    const Shape& gs = b_.model.shapes[g.shape];
+    const Vec3 d = sc_.open.direction;
+    const double travel = extentAlong(gs, g.q0, d) + extentAlong(gs, g.q0, -d);  // (m)
+    g.motion.t_start = t0;
+    g.motion.t_end = t0 >= 1e300 ? t0 : t0 + travel / sc_.open.speed;
+    gate_clear_at_ = g.motion.t_end;
+    return g.motion.t_end;
   }
 
   void discharge() {
