@@ -263,6 +263,24 @@ def main():
         vals = [v for v in vals if not math.isnan(v)]
         return statistics.stdev(vals) / math.sqrt(len(vals)) if len(vals) > 1 else math.nan
 
+    def wilson(k, n, z=1.96):
+        """95 % Wilson score interval of a proportion k / n."""
+        if n == 0:
+            return math.nan, math.nan
+        p = k / n
+        c = (p + z * z / (2 * n)) / (1 + z * z / n)
+        h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+        return max(0.0, c - h), min(1.0, c + h)
+
+    def sign_test(a, b):
+        """Exact two-sided binomial test of a against b discordant pairs (McNemar)."""
+        n = a + b
+        if n == 0:
+            return 1.0
+        k = min(a, b)
+        p = sum(math.comb(n, i) for i in range(k + 1)) / 2 ** n
+        return min(1.0, 2 * p)
+
     def mean_curve(runs):
         """The fraction discharged against time, averaged over runs (a run that ended holds
         its last value)."""
@@ -327,7 +345,24 @@ def main():
             verdict = "undecided"
         gap = curve_gap(mean_curve([results[(label, sd)] for sd in seeds]),
                         mean_curve([results[(ref_label, sd)] for sd in seeds]))
-        return {"emptied": len(done), "blocked": sum(r["status"] == "blocked" for r in mine),
+        # Blocking: the fraction with its 95 % Wilson interval; paired by seed on the same
+        # packing, the discordant pairs (blocked here and not in the reference, and the
+        # reverse) and the exact two-sided McNemar (sign) test on them.
+        nb = sum(r["status"] == "blocked" for r in mine)
+        lo, hi = wilson(nb, len(mine))
+        only_here = only_ref = 0
+        if paired:
+            for r in mine:
+                ref = by_seed.get((against, r["seed"]))
+                if ref:
+                    here_b, ref_b = r["status"] == "blocked", ref["status"] == "blocked"
+                    only_here += here_b and not ref_b
+                    only_ref += ref_b and not here_b
+        block = {"blocked_fraction": nb / len(mine) if mine else math.nan,
+                 "blocked_ci95_low": lo, "blocked_ci95_high": hi,
+                 "blocked_only_here": only_here, "blocked_only_reference": only_ref,
+                 "blocked_mcnemar_p": sign_test(only_here, only_ref)}
+        return {**block, "emptied": len(done), "blocked": nb,
                 "flow_mean_kg_s": mean(flows), "flow_sem_kg_s": sem(flows),
                 "flow_paired_diff": d, "flow_paired_sem": e, "pairs": len(pairs),
                 "mean_curve_gap": gap, "verdict": verdict,
