@@ -181,6 +181,17 @@ TEST_CASE(
   const RunResult r = runScene(sc, b, o);
   CHECK(r.outcome == Outcome::Error);
   CHECK_THAT(r.message, Contains(path) && Contains("and wall 1 ('floor')"));
+  // A die at rest on the floor after a run (its overlap m g / kn) starts.
+  RunOptions rest;
+  rest.out_dir = scratch("rest");
+  std::filesystem::remove_all(rest.out_dir);
+  sc.run.duration = 1.4;  // the drop, its bounces and rest
+  REQUIRE(runScene(sc, b, rest).outcome == Outcome::Complete);
+  o.from = rest.out_dir + "/final.facet";
+  sc.run.duration = 0.01;
+  const RunResult ok = runScene(sc, b, o);
+  INFO(ok.message);
+  CHECK(ok.outcome == Outcome::Complete);
 }
 
 TEST_CASE("bad input: an output folder is locked while written, and never mixes two runs",

@@ -304,12 +304,12 @@ void checkFit(const Scene& sc, BuiltScene& b) {
     else
       sim.activate(i, m.bodies[i].x0, m.bodies[i].q0);
   }
-  const std::string deep = deepOverlaps(sim, b);
+  const std::string deep = deepOverlaps(sim, b, kPlacedOverlapFraction);
   if (!deep.empty())
     throw SceneError(sc.path + ": " + deep + "; place them apart (positions, rotation, tilt)");
 }
 
-std::string deepOverlaps(Simulator& sim, const BuiltScene& b) {
+std::string deepOverlaps(Simulator& sim, const BuiltScene& b, double fraction) {
   try {
     sim.detect();
   } catch (const BlowUpError& e) {
@@ -335,7 +335,7 @@ std::string deepOverlaps(Simulator& sim, const BuiltScene& b) {
     double size = 1e300;
     for (int i : {p.a, p.b})
       if (m.bodies[i].mobility == Mobility::Dynamic) size = std::min(size, m.bodySize(i));
-    if (!(depth > kStartOverlapFraction * size)) continue;
+    if (!(depth > fraction * size)) continue;
     if (n++ < 5)
       o << (n > 1 ? "; " : ": ") << name(p.a) << " and " << name(p.b) << " by "
         << fmt("%.3g", depth * 1e3) << " mm (" << fmt("%.2g", 100 * depth / size)
@@ -343,7 +343,7 @@ std::string deepOverlaps(Simulator& sim, const BuiltScene& b) {
   }
   if (n == 0) return "";
   return std::to_string(n) + " pair(s) overlap at the start by more than " +
-         fmt("%.0f", 100 * kStartOverlapFraction) + " % of the smaller particle's size" + o.str() +
+         fmt("%.0f", 100 * fraction) + " % of the smaller particle's size" + o.str() +
          (n > 5 ? "; and " + std::to_string(n - 5) + " more" : "");
 }
 

@@ -18,11 +18,14 @@ std::string describeScene(const Scene& scene, const BuiltScene& built);
 // an absurd size (a file in millimetres read as metres) and output of an absurd volume.
 void checkFit(const Scene& scene, BuiltScene& built);
 
-// Overlaps deeper than kStartOverlapFraction of the smaller particle's size in `sim`'s
-// state: "" when there are none, else what and where (the bodies, the depths). Such a start
-// releases the overlap's spring energy at once, which the energy guard would blame on the
-// time step. Detects contacts in `sim` (use a simulator made for the check).
-constexpr double kStartOverlapFraction = 0.01;
-std::string deepOverlaps(class Simulator& sim, const BuiltScene& built);
+// Overlaps deeper than `fraction` of the smaller particle's size in `sim`'s state: "" when
+// there are none, else what and where (the bodies, the depths). Such a start releases the
+// overlap's spring energy at once, which the energy guard would blame on the time step.
+// Placed particles should not overlap at all (kPlacedOverlapFraction); a saved state holds
+// the overlaps of a loaded packing (a d4 wedged against a plate under 322 dice: 1 % of its
+// size), so a snapshot is held to kSavedOverlapFraction. Detects contacts in `sim` (use a
+// simulator made for the check).
+constexpr double kPlacedOverlapFraction = 0.01, kSavedOverlapFraction = 0.05;
+std::string deepOverlaps(class Simulator& sim, const BuiltScene& built, double fraction);
 
 }  // namespace facet

@@ -122,7 +122,8 @@ class Runner {
         // the time step for the energy it releases.
         Simulator probe(b_.model);
         probe.restore(sim_.state());
-        const std::string deep = deepOverlaps(probe, b_);
+        const std::string deep = deepOverlaps(
+            probe, b_, opt_.from.empty() ? kPlacedOverlapFraction : kSavedOverlapFraction);
         if (!deep.empty())
           throw SceneError((opt_.from.empty() ? sc_.path : opt_.from) + ": " + deep);
       }
