@@ -4,10 +4,15 @@
 # from seed corpora of the repository's own files. A crash, hang (10 s an input) or
 # sanitizer report stops it with exit 1 and leaves the input in build-fuzz/crashes/: make
 # it a test (tests/test_bad_input.cpp, tests/test_shapes.cpp) once fixed.
-# Usage: bash scripts/fuzz.sh [SECONDS]
+# The fuzzer's seed is FUZZ_SEED (default 1), so that CI explores the same inputs on every
+# run (the same mutations in the same order, as far as libFuzzer is deterministic): a
+# crash CI could meet in 20 s, `FUZZ_SEED=1 bash scripts/fuzz.sh 300` meets first. Other
+# seeds explore elsewhere.
+# Usage: [FUZZ_SEED=N] bash scripts/fuzz.sh [SECONDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_EACH=${1:-60}
+FUZZ_SEED=${FUZZ_SEED:-1}
 bash scripts/install-deps.sh
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_CXX_FLAGS_DEBUG="-O1" -DFACET_FUZZ=ON -DFACET_RENDER=OFF -DFACET_BUILD_TESTS=OFF
@@ -24,8 +29,8 @@ cp tests/fuzz/corpus_ply/*.ply "$work/mesh/"
 cp build-fuzz/seedrun/final.facet "$work/snapshot/"
 status=0
 for target in scene mesh snapshot; do
-  echo "fuzz_$target: $SECONDS_EACH s"
-  if ! ./build-fuzz/fuzz_$target "$work/$target" -max_total_time="$SECONDS_EACH" -timeout=10 \
+  echo "fuzz_$target: $SECONDS_EACH s, seed $FUZZ_SEED"
+  if ! ./build-fuzz/fuzz_$target "$work/$target" -max_total_time="$SECONDS_EACH" -seed="$FUZZ_SEED" -timeout=10 \
       -rss_limit_mb=4096 -max_len=65536 -artifact_prefix=build-fuzz/crashes/$target- \
       -print_final_stats=1 2>build-fuzz/fuzz_$target.log; then
     echo "fuzz_$target FAILED: see build-fuzz/fuzz_$target.log and build-fuzz/crashes/"

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "core/model.h"
@@ -208,11 +209,15 @@ TEST_CASE("meshes: OBJ, ASCII and binary STL, PLY and OFF load and weld to the s
   }
 }
 
-std::string plyBinary(bool little) {
+// The cube as binary PLY; with float_indices, the face indices are floats and the last
+// one is last_index (a file the fuzzer wrote: an index no integer holds).
+std::string plyBinary(bool little, bool float_indices = false, float last_index = 7,
+                      float first_x = 0.0f) {
   std::string s = std::string("ply\nformat ") +
                   (little ? "binary_little_endian" : "binary_big_endian") +
                   " 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\n"
-                  "element face 12\nproperty list uchar int vertex_indices\nend_header\n";
+                  "element face 12\nproperty list uchar " +
+                  (float_indices ? "float" : "int") + " vertex_indices\nend_header\n";
   auto put = [&](const void* p, int n) {
     std::string b(static_cast<const char*>(p), n);
     if (!little) std::reverse(b.begin(), b.end());
@@ -220,14 +225,19 @@ std::string plyBinary(bool little) {
   };
   for (const auto& p : kCube)
     for (int k = 0; k < 3; ++k) {
-      const float v = static_cast<float>(p[k]);
+      const float v = &p == &kCube[0] && k == 0 ? first_x : static_cast<float>(p[k]);
       put(&v, 4);
     }
   for (const auto& f : kCubeTris) {
     s += '\3';
     for (int k = 0; k < 3; ++k) {
-      const int32_t i = f[k];
-      put(&i, 4);
+      if (float_indices) {
+        const float i = &f == &kCubeTris[11] && k == 2 ? last_index : static_cast<float>(f[k]);
+        put(&i, 4);
+      } else {
+        const int32_t i = f[k];
+        put(&i, 4);
+      }
     }
   }
   return s;
@@ -235,11 +245,13 @@ std::string plyBinary(bool little) {
 
 TEST_CASE("meshes: PLY files that crash or hang a reader that trusts the header are errors",
           "[shapes][badinput]") {
-  // Binary PLY in both byte orders reads as the same cube.
-  for (bool little : {true, false}) {
-    const MeshShape m = loadMeshShape(write("cube_binary.ply", plyBinary(little)), 0.001);
-    CHECK_THAT(m.hull_volume, WithinRel(8e-6, 1e-12));
-  }
+  // Binary PLY in both byte orders, indices as integers or floats, reads as the same cube.
+  for (bool little : {true, false})
+    for (bool float_indices : {false, true}) {
+      const MeshShape m =
+          loadMeshShape(write("cube_binary.ply", plyBinary(little, float_indices)), 0.001);
+      CHECK_THAT(m.hull_volume, WithinRel(8e-6, 1e-12));
+    }
   auto error = [](const std::string& path, bool closed) {
     try {
       readTriangleMesh(path, 1.0, nullptr, closed);
@@ -260,6 +272,11 @@ TEST_CASE("meshes: PLY files that crash or hang a reader that trusts the header 
   std::string hugeCount = ascii;
   hugeCount.replace(hugeCount.find("vertex 8"), 8, "vertex 4000000000");
   const std::pair<std::string, std::string> cases[] = {
+      {plyBinary(true, true, 3e38f), "uses vertex 3.000000005e+38, but there are 8"},
+      {plyBinary(false, true, -1e20f), "uses vertex -1.00000002e+20, but there are 8"},
+      {plyBinary(true, true, 6.5f), "uses vertex 6.5, but there are 8"},
+      {plyBinary(true, false, 7, std::numeric_limits<float>::quiet_NaN()), "not a finite"},
+      {plyBinary(false, true, std::numeric_limits<float>::infinity()), "not a finite"},
       {binHeader, "the body is ASCII text"},
       {badIndex, "uses vertex 40000007, but there are 8 vertices"},
       {noEnd, "no 'end_header'"},

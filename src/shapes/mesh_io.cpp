@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -309,6 +310,13 @@ class PlyReader {
     return v;
   }
 
+  // A value read from the file, for messages: any double, however large, without a cast.
+  static std::string number(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.10g", v);
+    return buf;
+  }
+
   // Where pos_ is, for messages: the body's line (ASCII) or byte.
   std::string at() const {
     if (format_ != "ascii") return "byte " + std::to_string(pos_);
@@ -324,7 +332,11 @@ class PlyReader {
     if (format_ == "binary_big_endian") std::reverse(b, b + n);
     auto as = [&](auto v) {
       std::memcpy(&v, b, sizeof v);
-      return static_cast<double>(v);
+      const double d = static_cast<double>(v);
+      if (!std::isfinite(d))
+        bad("a " + t + " value that is not a finite number (" + std::to_string(d) + ", " + at() +
+            ")");
+      return d;
     };
     if (t == "char" || t == "int8") return as(int8_t());
     if (t == "uchar" || t == "uint8") return as(uint8_t());
@@ -374,7 +386,7 @@ class PlyReader {
       const bool indices = face && (p.name == "vertex_indices" || p.name == "vertex_index");
       const double n = (this->*value)(p.count_type);
       if (!(n >= 0) || n != std::floor(n) || n > 1e6)
-        bad("a list length of " + std::to_string(n) + " in " + e.name + " " + std::to_string(r));
+        bad("a list length of " + number(n) + " in " + e.name + " " + std::to_string(r));
       if (indices && n < 3)
         bad("face " + std::to_string(r) + " has " + std::to_string(static_cast<int>(n)) +
             " vertices; a face needs at least 3 (" + at() + ")");
@@ -382,8 +394,7 @@ class PlyReader {
         const double v = (this->*value)(p.type);
         if (!indices) continue;
         if (v < 0 || v >= static_cast<double>(vertices_) || v != std::floor(v))
-          bad("face " + std::to_string(r) + " uses vertex " +
-              std::to_string(static_cast<long long>(v)) + ", but there are " +
+          bad("face " + std::to_string(r) + " uses vertex " + number(v) + ", but there are " +
               std::to_string(vertices_) + " vertices (numbered from 0)");
         faces.back().push_back(static_cast<int>(v));
       }
