@@ -538,3 +538,61 @@ TEST_CASE("facet check warns when polyhedra leave through an orifice of a few di
              !Contains("equivalent diameters"));
   CHECK_THAT(describe({}), !Contains("equivalent diameters"));
 }
+
+TEST_CASE("fill and settle at their own steps per contact; the discharge at the scene's",
+          "[scene]") {
+  std::string text = edited("rate = 2000", "rate = 2000\nsteps_per_contact = 20");
+  text.replace(text.find("max_time = 1.0"), 14, "max_time = 1.0\nsteps_per_contact = 25");
+  const Scene sc = loadScene(writeScene("stage_dt", text));
+  BuiltScene b;
+  buildScene(sc, b);
+  const double dt = b.model.options.dt;  // the scene's: contact time / 50
+  const double tc = b.model.stability().contact_time;
+  RunOptions o;
+  const RunResult r = runScene(sc, b, o);
+  INFO(r.message);
+  CHECK(r.outcome == Outcome::Complete);
+  CHECK(r.discharged == 20);
+  REQUIRE(r.stages.size() == 4);
+  // Each stage's step: contact time / n, rounded down to two digits, and its steps fill its
+  // simulated time.
+  const double expected[] = {b.model.autoTimeStep(20), b.model.autoTimeStep(25), dt, dt};
+  for (int k = 0; k < 4; ++k) {
+    const StageStat& st = r.stages[k];
+    INFO("stage " << stageName(st.stage));
+    CHECK(st.dt == expected[k]);
+    CHECK(std::abs(st.steps * st.dt - st.sim_time) < 1.01 * st.dt);
+  }
+  CHECK(r.stages[0].dt > 2.3 * dt);  // 20 against 50 steps per contact, rounded down
+  CHECK(r.stages[0].dt <= tc / 20);
+  CHECK(r.stages[1].dt <= tc / 25);
+  CHECK(r.dt == dt);  // the summary's dt is the measured stages'
+  // Above the stability limit a stage's step is refused.
+  CHECK_THROWS_WITH(b.model.setTimeStep(1.01 * b.model.stability().dt_critical),
+                    Contains("exceeds the stability limit"));
+}
+
+TEST_CASE("a change of time step between steps keeps free flight exact", "[scene][integrator]") {
+  // Kick-drift-kick is exact for a constant force, and a step ends with x, v and the forces
+  // at one time, so changing dt between steps must keep x(t) = x0 + v0 t + g t^2 / 2.
+  Model m;
+  m.addMaterial(Material{});
+  const int s = m.addShape(makeSphere(0.005));
+  const int i = m.addParticle(s, 0);
+  m.options.dt = 1e-4;
+  m.options.allow_unstable = true;  // one particle in flight: no contact to resolve
+  m.finalize();
+  Simulator sim(m);
+  const Vec3 x0(0, 0, 1), v0(0.3, 0, 2);
+  sim.setPose(i, x0, Quat::Identity());
+  sim.setVelocity(i, v0);
+  for (double dt : {1e-4, 3e-4, 7e-5, 2e-4}) {
+    m.setTimeStep(dt);
+    for (int k = 0; k < 1000; ++k) sim.step();
+  }
+  const double t = sim.state().time;
+  CHECK_THAT(t, WithinRel(1000 * (1e-4 + 3e-4 + 7e-5 + 2e-4), 1e-12));
+  const Vec3 exact = x0 + v0 * t + 0.5 * m.options.gravity * t * t;
+  CHECK((sim.state().x[i] - exact).norm() < 1e-12);
+  CHECK((sim.state().v[i] - (v0 + m.options.gravity * t)).norm() < 1e-12);
+}

@@ -147,12 +147,8 @@ void Model::finalize(double impact_speed) {
   }
   stability_.dt_critical = dtc;
   stability_.contact_time = tc;
-  if (options.auto_dt_steps_per_contact > 0) {
-    const double dt = std::min(tc / options.auto_dt_steps_per_contact, 0.5 * dtc);
-    // Two significant digits, rounded down: a readable step.
-    const double p = std::pow(10.0, std::floor(std::log10(dt)) - 1);
-    options.dt = std::floor(dt / p) * p;
-  }
+  if (options.auto_dt_steps_per_contact > 0)
+    options.dt = autoTimeStep(options.auto_dt_steps_per_contact);
   if (!(options.dt > 0) || !std::isfinite(options.dt))
     throw ModelError("time step dt = " + std::to_string(options.dt) +
                      " s is invalid; expected > 0");
@@ -202,6 +198,27 @@ void Model::finalize(double impact_speed) {
   }
   deriveStepConstants();
   finalized_ = true;
+}
+
+double Model::autoTimeStep(double steps_per_contact) const {
+  const double dt =
+      std::min(stability_.contact_time / steps_per_contact, 0.5 * stability_.dt_critical);
+  // Two significant digits, rounded down: a readable step.
+  const double p = std::pow(10.0, std::floor(std::log10(dt)) - 1);
+  return std::floor(dt / p) * p;
+}
+
+void Model::setTimeStep(double dt) {
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw ModelError("time step dt = " + std::to_string(dt) + " s is invalid; expected > 0");
+  if (stability_.dt_critical < 1e300 && dt > stability_.dt_critical && !options.allow_unstable) {
+    std::ostringstream s;
+    s << "time step dt = " << dt << " s exceeds the stability limit " << stability_.dt_critical
+      << " s (" << stability_.limiting << ")";
+    throw ModelError(s.str());
+  }
+  options.dt = dt;
+  stability_.steps_per_contact = stability_.contact_time / dt;
 }
 
 void Model::deriveStepConstants() {

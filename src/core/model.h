@@ -122,6 +122,13 @@ class Model {
   void finalize(double impact_speed = 1.0);
   const PairTable& pairs() const { return pairs_; }
   const StabilityInfo& stability() const { return stability_; }
+  // The step finalize() chooses for `steps_per_contact` (the shortest contact time / this,
+  // at most half the critical step, rounded down to two significant digits).
+  double autoTimeStep(double steps_per_contact) const;
+  // Changes dt between steps (a stage with its own steps per contact); the state at the end
+  // of a step is synchronised (x, v and forces at one time), so the next step simply uses
+  // the new dt. Refused above the stability limit unless allow_unstable.
+  void setTimeStep(double dt);
   bool finalized() const { return finalized_; }
   bool hasPolyhedra() const { return has_poly_; }
 

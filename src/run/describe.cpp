@@ -230,17 +230,23 @@ std::string describeScene(const Scene& sc, const BuiltScene& b) {
             : "")
     << "; " << resolveThreads(m.options.threads) << " thread(s)"
     << (m.options.threads == 0 ? " (every core, or OMP_NUM_THREADS)" : "") << "\nstages:";
+  auto stageStep = [&](double steps_per_contact) {
+    if (!(steps_per_contact > 0)) return std::string();
+    const double dt = m.autoTimeStep(steps_per_contact);
+    return ", dt " + fmt("%.3g", dt) + " s: " + fmt("%.0f", st.contact_time / dt) +
+           " steps per contact";
+  };
   for (StageKind s : sc.stages) {
     o << " " << stageName(s);
     if (s == StageKind::Fill) {
       const Region reg = fillRegion(sc, b);
       o << " (" << sc.fill.rate << " particles/s into x " << fmt("%.3g", reg.lo.x()) << ".."
         << fmt("%.3g", reg.hi.x()) << ", z " << fmt("%.3g", reg.lo.z()) << ".."
-        << fmt("%.3g", reg.hi.z()) << " m)";
+        << fmt("%.3g", reg.hi.z()) << " m" << stageStep(sc.fill.steps_per_contact) << ")";
     }
     if (s == StageKind::Settle)
       o << " (to " << sc.settle.ke_per_particle << " J per particle, at most " << sc.settle.max_time
-        << " s)";
+        << " s" << stageStep(sc.settle.steps_per_contact) << ")";
     if (s == StageKind::Open)
       o << " (after " << sc.open.delay << " s"
         << (sc.open.slide ? std::string(", the gate sliding out along ") +

@@ -41,6 +41,7 @@ struct StageStat {
   long steps = 0;
   double sim_time = 0, wall_time = 0;  // (s)
   Profile profile;                     // the step's stages (with RunOptions::profile)
+  double dt = 0;                       // its time step (s)
 };
 
 struct RunResult {

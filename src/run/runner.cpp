@@ -134,9 +134,10 @@ class Runner {
         const auto w0 = Clock::now();
         const long s0 = r_.steps;
         sim_.resetProfile();
+        b_.model.setTimeStep(stageTimeStep(stage));
         runStage(stage);
         r_.stages.push_back(
-            {stage, r_.steps - s0, sim_.state().time - stage_t0_, since(w0), sim_.profile()});
+            {stage, r_.steps - s0, sim_.state().time - stage_t0_, since(w0), sim_.profile(), dt()});
         info_.stage_done = stageName(stage);
         if (opt_.stage_done && r_.outcome == Outcome::Complete)
           opt_.stage_done(stage, sim_.state());
@@ -177,6 +178,16 @@ class Runner {
     double next;    // simulated time of its next call (s)
     bool external;  // its wall time counts as rendering
   };
+
+  // The stage's own step (fill and settle may take fewer steps per contact: they prepare a
+  // packing), or the scene's.
+  double stageTimeStep(StageKind stage) const {
+    const double n = stage == StageKind::Fill     ? sc_.fill.steps_per_contact
+                     : stage == StageKind::Settle ? sc_.settle.steps_per_contact
+                                                  : 0;
+    return n > 0 ? b_.model.autoTimeStep(n) : r_.dt;
+  }
+  double dt() const { return b_.model.options.dt; }
 
   void runStage(StageKind stage) {
     switch (stage) {
@@ -300,7 +311,7 @@ class Runner {
     ++r_.steps;
     const State& st = sim_.state();
     for (Scheduled& s : observers_) {
-      if (st.time < s.next - 0.5 * r_.dt) continue;
+      if (st.time < s.next - 0.5 * dt()) continue;
       const auto w0 = Clock::now();
       s.observer->observe(sim_.model(), st);
       if (s.external) r_.render_wall += since(w0);
@@ -380,7 +391,7 @@ class Runner {
 
   void open() {
     progress_.stage(r_.stage, stage_t0_, sc_.open.delay, [] { return "waiting to open"; });
-    while (sim_.state().time - stage_t0_ < sc_.open.delay - 0.5 * r_.dt) {
+    while (sim_.state().time - stage_t0_ < sc_.open.delay - 0.5 * dt()) {
       step();
     }
     r_.open_time = sim_.state().time;
@@ -461,7 +472,7 @@ class Runner {
   // Runs for [run] duration, or until the scene's measurement has its answer.
   void plainRun() {
     progress_.stage(r_.stage, stage_t0_, sc_.run.duration, [] { return "running"; });
-    while (sim_.state().time - stage_t0_ < sc_.run.duration - 0.5 * r_.dt) {
+    while (sim_.state().time - stage_t0_ < sc_.run.duration - 0.5 * dt()) {
       step();
       if (measure_.answered()) break;
     }

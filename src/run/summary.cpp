@@ -45,6 +45,17 @@ std::string summaryJson(const Scene& sc, const RunResult& r) {
   j["simulated_time_s"] = num(r.sim_time);
   j["render_wall_time_s"] = num(r.render_wall);
   j["wall_time_s"] = num(r.wall_time);
+  ordered_json stages = ordered_json::array();
+  for (const StageStat& st : r.stages) {
+    ordered_json e;
+    e["stage"] = stageName(st.stage);
+    e["steps"] = st.steps;
+    e["dt_s"] = num(st.dt);
+    e["simulated_time_s"] = num(st.sim_time);
+    e["wall_time_s"] = num(st.wall_time);
+    stages.push_back(e);
+  }
+  j["stages"] = stages;
   if (!r.measured.quantity.empty()) {
     ordered_json m;
     m["quantity"] = r.measured.quantity;

@@ -362,7 +362,8 @@ class TableReader {
 
   // [fill], [settle], [open], [discharge], [run], [output]
   void stageTables() {
-    table("fill", {"region_min", "region_max", "rate", "max_time", "speed", "order"},
+    table("fill",
+          {"region_min", "region_max", "rate", "max_time", "speed", "order", "steps_per_contact"},
           [&](Reader& r) {
             sc.fill.random_order = r.text("order", "random", {"random", "sets"}) == "random";
             sc.fill.region_given = r.has("region_min") || r.has("region_max");
@@ -379,12 +380,19 @@ class TableReader {
             sc.fill.rate = r.number("rate", 500, "particles/s", Reader::Positive);
             sc.fill.max_time = r.number("max_time", 5, "s", Reader::Positive);
             sc.fill.speed = r.number("speed", 0, "m/s", Reader::NonNegative);
+            if (r.has("steps_per_contact"))
+              sc.fill.steps_per_contact =
+                  r.number("steps_per_contact", 0, "steps", Reader::Positive);
           });
-    table("settle", {"ke_per_particle", "max_time", "min_time"}, [&](Reader& r) {
-      sc.settle.ke_per_particle = r.number("ke_per_particle", 1e-6, "J", Reader::Positive);
-      sc.settle.max_time = r.number("max_time", 3, "s", Reader::Positive);
-      sc.settle.min_time = r.number("min_time", 0.05, "s", Reader::NonNegative);
-    });
+    table("settle", {"ke_per_particle", "max_time", "min_time", "steps_per_contact"},
+          [&](Reader& r) {
+            sc.settle.ke_per_particle = r.number("ke_per_particle", 1e-6, "J", Reader::Positive);
+            sc.settle.max_time = r.number("max_time", 3, "s", Reader::Positive);
+            sc.settle.min_time = r.number("min_time", 0.05, "s", Reader::NonNegative);
+            if (r.has("steps_per_contact"))
+              sc.settle.steps_per_contact =
+                  r.number("steps_per_contact", 0, "steps", Reader::Positive);
+          });
     table("open", {"delay", "gate", "speed", "direction"}, [&](Reader& r) {
       sc.open.delay = r.number("delay", 0, "s", Reader::NonNegative);
       sc.open.slide = r.text("gate", "instant", {"instant", "slide"}) == "slide";

@@ -99,10 +99,15 @@ struct Scene {
     double max_time = 5;       // (s)
     double speed = 0;          // initial downward speed (m/s)
     bool random_order = true;  // false: the sets one after another, in file order (layers)
+    // > 0: this stage steps at contact time / this (within the stability limit) instead of
+    // the scene's dt; 0: the scene's dt. The pour prepares a packing; it need not be resolved
+    // as finely as the discharge that is measured.
+    double steps_per_contact = 0;
   } fill;
   struct Settle {
     double ke_per_particle = 1e-6;         // (J)
     double max_time = 3, min_time = 0.05;  // (s)
+    double steps_per_contact = 0;          // as for fill: 0 = the scene's dt
   } settle;
   struct Open {
     double delay = 0;  // (s) after the previous stage
