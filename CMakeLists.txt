@@ -172,6 +172,12 @@ if(FACET_BUILD_TESTS)
            COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_bad_input.sh $<TARGET_FILE:facet>
                    ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-scratch)
 
+  # The ensemble runner: local, under mpirun -np 2 and in shards, the same merged results
+  # (tests/ensemble.sh; about 30 s).
+  add_test(NAME ensemble_local_mpi_shards
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/ensemble.sh $<TARGET_FILE:facet>
+                   ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-scratch)
+
   # The command line: printed numbers checked against the study's table (d10: 2.73 cm3 at
   # 1.65 g/cm3 = 4.5045 g) and an error that names the file.
   add_test(NAME cli_info_rounded_d10_volume_and_mass

@@ -19,11 +19,27 @@ work on the machine does not inflate) or "steps".
 Writes DIR/runs.csv (one row per run), DIR/settings.csv (means over seeds, and for discharge
 studies the verdict against 2 % of the reference's flow rate), DIR/*.png (error against cost)
 and keeps each run's outputs in DIR/runs/.
+
+Ensembles: `[grid]` gives lists of values for `--set` keys (e.g. hopper.orifice = [0.06,
+0.07]); every combination, with the overrides in `set` and each [[setting]] if any, is run for
+every seed (`seeds = 20` means 1 to 20). Every run is independent, and each finished run keeps
+its summary and the overrides it ran with in DIR/runs/: rerunning the command skips those
+(`--fresh` reruns them), so a grid can be run in pieces, over days. The outputs are merged in
+the spec's order, whatever order the runs finished in. Runs go one per core (--jobs), over the
+ranks of an MPI job (`mpirun -np N /usr/bin/python3 scripts/study.py SPEC --mpi`: Debian's
+OpenMPI and python3-mpi4py; DIR on a filesystem every rank sees), or in shards for a batch
+scheduler's job array (`--shard K/N`: runs K, K + N, K + 2N, ... of the grid; a last call
+without --shard, or the shard that finds every run done, writes the merged outputs).
+Metric `clogging` classifies each run (complete: the silo emptied, or only dead zones beside
+the orifice were left; blocked: particles rest over the orifice; out of time) and writes,
+per grid point, the probability of a complete discharge with its 95 % Wilson interval, B0 and
+B100 and a logistic fit of that probability against the orifice (see clogging()).
 """
 import argparse
 import bisect
 import concurrent.futures
 import csv
+import itertools
 import json
 import math
 import os
@@ -51,18 +67,48 @@ def load(path):
     except (OSError, tomllib.TOMLDecodeError) as e:
         fail(f"{path}: {e}")
     known = {"name", "scene", "facet", "seeds", "metric", "reference", "setting", "notes", "cost",
-             "prepare"}
+             "prepare", "grid", "set", "particles", "results"}
     for k in spec:
         if k not in known:
             fail(f"{path}: unknown key '{k}' (known: {', '.join(sorted(known))})")
-    for k in ("scene", "setting"):
-        if k not in spec:
-            fail(f"{path}: missing '{k}'")
+    if "scene" not in spec:
+        fail(f"{path}: missing 'scene'")
+    if "setting" not in spec and "grid" not in spec:
+        fail(f"{path}: missing [[setting]] or [grid]: nothing to run")
+    seeds = spec.get("seeds", [1])
+    if isinstance(seeds, int) and not isinstance(seeds, bool):
+        if seeds < 1:
+            fail(f"{path}: seeds = {seeds}: expected a number of seeds >= 1 or a list of seeds")
+        seeds = list(range(1, seeds + 1))
+    if (not isinstance(seeds, list) or not seeds or
+            not all(isinstance(x, int) and not isinstance(x, bool) for x in seeds) or
+            len(set(seeds)) != len(seeds)):
+        fail(f"{path}: seeds = {spec.get('seeds')!r}: expected a list of distinct integers or "
+             "a count")
+    spec["seeds"] = seeds
+    if not isinstance(spec.get("set", []), list):
+        fail(f"{path}: set must be a list of --set overrides, e.g. ['open.gate=\"slide\"']")
+    grid = spec.get("grid", {})
+    if not isinstance(grid, dict):
+        fail(f"{path}: [grid] must be a table of key = [values]")
+    for k, vals in grid.items():
+        if "." not in k:
+            fail(f"{path}: [grid] key '{k}': expected a scene key path such as hopper.orifice")
+        if (not isinstance(vals, list) or not vals or
+                not all(isinstance(v, (int, float, str, bool)) for v in vals)):
+            fail(f"{path}: [grid] {k} = {vals!r}: expected a non-empty list of numbers or "
+                 "strings")
+        if len(set(map(repr, vals))) != len(vals):
+            fail(f"{path}: [grid] {k} lists a value twice")
+    if spec.get("metric") == "clogging" and "hopper.orifice" not in grid:
+        fail(f"{path}: metric \"clogging\" needs hopper.orifice in [grid]")
+    spec["setting"] = expand(spec.get("setting", [{"label": ""}]), grid, spec.get("set", []))
     if spec.get("cost", "wall_time") not in ("wall_time", "cpu_time", "steps"):
         fail(f"{path}: cost = '{spec['cost']}': expected \"wall_time\", \"cpu_time\" or "
              "\"steps\"")
-    if spec.get("metric", "measured") not in ("measured", "discharge"):
-        fail(f"{path}: metric = '{spec['metric']}': expected \"measured\" or \"discharge\"")
+    if spec.get("metric", "measured") not in ("measured", "discharge", "clogging"):
+        fail(f"{path}: metric = '{spec['metric']}': expected \"measured\", \"discharge\" or "
+             "\"clogging\"")
     here = os.path.dirname(os.path.abspath(path))
     spec["scene"] = os.path.normpath(os.path.join(here, spec["scene"]))
     if not os.path.exists(spec["scene"]):
@@ -70,10 +116,10 @@ def load(path):
     labels = set()
     for s in spec["setting"]:
         for k in s:
-            if k not in ("label", "set", "group", "x", "against"):
+            if k not in ("label", "set", "group", "x", "against", "values"):
                 fail(f"{path}: [[setting]] unknown key '{k}' (known: label, set, group, x, "
                      "against)")
-        if "label" not in s or s["label"] in labels:
+        if "label" not in s or not s["label"] or s["label"] in labels:
             fail(f"{path}: every [[setting]] needs a unique label")
         labels.add(s["label"])
     if spec.get("metric") == "discharge" and spec.get("reference") not in labels:
@@ -88,6 +134,32 @@ def load(path):
     return spec
 
 
+def toml_value(v):
+    """A grid value as `--set` takes it: numbers as written, strings quoted."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return json.dumps(v)
+    return repr(v)
+
+
+def expand(settings, grid, common):
+    """Every [[setting]] (or one unnamed one) crossed with every combination of the grid's
+    values; each gets the common overrides, its own, then the grid's, and a label naming
+    its grid values (e.g. "half_angle=60 orifice=0.12")."""
+    out = []
+    for s in settings:
+        for combo in itertools.product(*grid.values()):
+            values = dict(zip(grid.keys(), combo))
+            words = [s["label"]] if s.get("label") else []
+            words += [f"{k.split('.')[-1]}={v:g}" if isinstance(v, float) else
+                      f"{k.split('.')[-1]}={v}" for k, v in values.items()]
+            sets = list(common) + list(s.get("set", [])) + [f"{k}={toml_value(v)}"
+                                                          for k, v in values.items()]
+            out.append({**s, "label": " ".join(words), "set": sets, "values": values})
+    return out
+
+
 def slug(text):
     return re.sub(r"[^A-Za-z0-9]+", "_", text).strip("_")
 
@@ -96,8 +168,37 @@ def slug(text):
 RUN_THREADS = 0
 
 
-def run_one(facet, scene, out, sets, seed, reuse=False, start=None):
-    if reuse and os.path.exists(os.path.join(out, "summary.json")):
+# --fresh: rerun every run; --reuse: also keep finished runs made before runs recorded the
+# overrides they ran with (older studies).
+FRESH = False
+REUSE_UNRECORDED = False
+
+
+def run_record(scene, sets, seed, start):
+    return {"scene": scene, "seed": seed, "set": list(sets), "from": start}
+
+
+def finished(out, record):
+    """Whether `out` holds a finished run of exactly this record (an interrupted one is not)."""
+    path = os.path.join(out, "summary.json")
+    if FRESH or not os.path.exists(path):
+        return False
+    try:
+        with open(path) as f:
+            if json.load(f).get("status") == "interrupted":
+                return False
+    except (OSError, ValueError):
+        return False
+    rec = os.path.join(out, "run.json")
+    if not os.path.exists(rec):
+        return REUSE_UNRECORDED
+    with open(rec) as f:
+        return json.load(f) == record
+
+
+def run_one(facet, scene, out, sets, seed, start=None):
+    record = run_record(scene, sets, seed, start)
+    if finished(out, record):
         return read_run(out)
     # --replace: a run that did not finish before (no summary) starts again from nothing.
     cmd = [facet, "run", scene, "--quiet", "--replace", "--out", out, "--threads",
@@ -121,6 +222,10 @@ def run_one(facet, scene, out, sets, seed, reuse=False, start=None):
         return {"status": "error", "message": lines[-1:] or ["no output"]}
     with open(os.path.join(out, "cpu_time_s"), "w") as f:
         f.write(f"{cpu}\n")
+    # What it ran with, written last and whole (renamed into place): the mark of a finished run.
+    with open(os.path.join(out, "run.json.partial"), "w") as f:
+        json.dump(record, f)
+    os.replace(os.path.join(out, "run.json.partial"), os.path.join(out, "run.json"))
     return read_run(out)
 
 
@@ -158,17 +263,298 @@ def curve_gap(a, b):
     return max(abs(at_time(a, t) - at_time(b, t)) for t in times)
 
 
+def wilson(k, n, z=1.96):
+    """95 % Wilson score interval of a proportion k / n."""
+    if n == 0:
+        return math.nan, math.nan
+    p = k / n
+    c = (p + z * z / (2 * n)) / (1 + z * z / n)
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, c - h), min(1.0, c + h)
+
+
+def logistic_fit(xs, ks, ns, ridge=1e-3):
+    """p(x) = 1 / (1 + exp(-(a + b x))) by maximum likelihood over binomial counts k of n at
+    each x (Newton's method), with a weak ridge on the slope in units of the x range, so that
+    data that separate perfectly (no overlap between failures and successes) still give a
+    finite, steep curve at the gap. Returns (a, b) or None."""
+    if len(xs) < 2 or sum(ks) in (0, sum(ns)):
+        return None
+    x0, span = statistics.fmean(xs), (max(xs) - min(xs)) or 1.0
+    u = [(x - x0) / span for x in xs]
+    a, b = 0.0, 0.0
+    for _ in range(100):
+        g0 = g1 = h00 = h01 = h11 = 0.0
+        for ui, k, n in zip(u, ks, ns):
+            p = 1 / (1 + math.exp(-max(-700, min(700, a + b * ui))))
+            g0 += k - n * p
+            g1 += (k - n * p) * ui
+            w = n * p * (1 - p)
+            h00 += w
+            h01 += w * ui
+            h11 += w * ui * ui
+        g1 -= ridge * b
+        h11 += ridge
+        det = h00 * h11 - h01 * h01
+        if det <= 0:
+            return None
+        da, db = (h11 * g0 - h01 * g1) / det, (h00 * g1 - h01 * g0) / det
+        a, b = a + da, b + db
+        if abs(da) + abs(db) < 1e-10:
+            break
+    return a - b * x0 / span, b / span
+
+
+def at_probability(fit, p):
+    a, b = fit
+    return (math.log(p / (1 - p)) - a) / b if b else math.nan
+
+
+def clogging(spec, name, out, seeds, results, spec_dir):
+    """Blocking statistics over the grid. Each run is complete (the silo emptied, or the flow
+    ended with only dead zones beside the orifice: no particle centre within half the orifice
+    of its middle), blocked (no particle left for [discharge] blocked_after with particles
+    resting over the orifice: an arch) or out of time ([discharge] max_time); anything else
+    (a guard, an error) is counted as failed and shown. Per grid point: the probability of a
+    complete discharge with its 95 % Wilson interval and the flow rate of the complete runs.
+    Per particle set and half-angle: B0 (the largest orifice with no complete discharge), B100
+    (the smallest with every discharge complete; both by the definition of seeds.md study 1),
+    and a logistic fit of the probability against the orifice with its 5 % and 95 % orifices
+    and their 95 % intervals (bootstrap over the runs at each orifice, 1000 resamples; where
+    no orifice has both outcomes, the data place the change only between B0 and B100, and
+    those are the intervals)."""
+    import random
+    particles = spec.get("particles", name)
+    with open(spec["scene"], "rb") as f:
+        scene = tomllib.load(f)
+    rows = []
+    for st in spec["setting"]:
+        v = st.get("values", {})
+        half = v.get("hopper.half_angle", scene.get("hopper", {}).get("half_angle"))
+        runs = [results[(st["label"], sd)] for sd in seeds if (st["label"], sd) in results]
+        if not runs:
+            continue
+        status = [r.get("status") for r in runs]
+        flows = [r.get("flow_rate_kg_per_s") for r in runs
+                 if r.get("status") in ("complete", "stopped") and r.get("flow_rate_kg_per_s")]
+        complete = sum(x in ("complete", "stopped") for x in status)
+        lo, hi = wilson(complete, len(runs))
+        rows.append({
+            "particles": particles, "half_angle_deg": half, "orifice_m": v["hopper.orifice"],
+            "runs": len(runs), "complete": complete,
+            "blocked": sum(x == "blocked" for x in status),
+            "out_of_time": sum(x == "time limit" for x in status),
+            "failed": sum(x not in ("complete", "stopped", "blocked", "time limit")
+                          for x in status),
+            "p_complete": complete / len(runs), "ci_low": lo, "ci_high": hi,
+            "flow_mean_kg_s": statistics.fmean(flows) if flows else math.nan,
+            "flow_sem_kg_s": statistics.stdev(flows) / math.sqrt(len(flows))
+            if len(flows) > 1 else math.nan,
+            "cpu_time_s": sum(r.get("cpu_time_s") or 0 for r in runs)})
+    def angle_key(h):
+        return (0, float(h), "") if isinstance(h, (int, float)) else (1, 0.0, str(h))
+    rows.sort(key=lambda r: (angle_key(r["half_angle_deg"]), r["orifice_m"]))
+    fits = []
+    rng = random.Random(12345)  # the bootstrap's own seed: the same intervals every time
+    for half in sorted({r["half_angle_deg"] for r in rows}, key=angle_key):
+        pts = [r for r in rows if r["half_angle_deg"] == half]
+        none = [r["orifice_m"] for r in pts if r["complete"] == 0]
+        every = [r["orifice_m"] for r in pts if r["complete"] == r["runs"]]
+        xs, ks, ns = ([r["orifice_m"] for r in pts], [r["complete"] for r in pts],
+                      [r["runs"] for r in pts])
+        fit = logistic_fit(xs, ks, ns)
+        d5 = at_probability(fit, 0.05) if fit else math.nan
+        d95 = at_probability(fit, 0.95) if fit else math.nan
+        boot5, boot95 = [], []
+        if fit:
+            outcomes = {r["orifice_m"]: [1] * r["complete"] + [0] * (r["runs"] - r["complete"])
+                        for r in pts}
+            for _ in range(1000):
+                kb = [sum(rng.choice(outcomes[x]) for _ in range(n)) for x, n in zip(xs, ns)]
+                fb = logistic_fit(xs, kb, ns)
+                if fb and fb[1] > 0:
+                    boot5.append(at_probability(fb, 0.05))
+                    boot95.append(at_probability(fb, 0.95))
+
+        # Perfect separation (no orifice with some runs complete and some not): the data say
+        # only that the change lies between B0 and B100, which become the intervals.
+        separated = bool(none and every and max(none) < min(every) and
+                         all(r["complete"] in (0, r["runs"]) for r in pts))
+
+        def pct(v, q):
+            v = sorted(v)
+            return v[min(len(v) - 1, int(q * len(v)))] if len(v) >= 100 else math.nan
+        fits.append({"particles": particles, "half_angle_deg": half,
+                     "orifices_m": " ".join(f"{x:g}" for x in xs),
+                     "runs": sum(ns), "B0_m": max(none) if none else math.nan,
+                     "B100_m": min(every) if every else math.nan,
+                     "logistic_a": fit[0] if fit else math.nan,
+                     "logistic_b_per_m": fit[1] if fit else math.nan,
+                     "separated": separated,
+                     "p05_orifice_m": d5,
+                     "p05_ci_low_m": max(none) if separated else pct(boot5, 0.025),
+                     "p05_ci_high_m": min(every) if separated else pct(boot5, 0.975),
+                     "p95_orifice_m": d95,
+                     "p95_ci_low_m": max(none) if separated else pct(boot95, 0.025),
+                     "p95_ci_high_m": min(every) if separated else pct(boot95, 0.975),
+                     "bootstrap_fits": len(boot5)})
+
+    def write_csv(path, new_rows, key):
+        """Writes new_rows into the CSV at path, replacing the rows of the same particle set
+        (another study may hold the others), whole: written beside it, then renamed."""
+        old = []
+        if os.path.exists(path):
+            with open(path) as f:
+                old = [r for r in csv.DictReader(f) if r.get(key) != str(particles)]
+        fields = list(new_rows[0].keys())
+        merged = old + [{k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()}
+                        for r in new_rows]
+        def number(v):
+            try:
+                return float(v)
+            except (TypeError, ValueError):
+                return math.inf
+        merged.sort(key=lambda r: (str(r["particles"]), number(r["half_angle_deg"]),
+                                   number(r.get("orifice_m"))))
+        os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+        with open(path + ".partial", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
+            w.writeheader()
+            w.writerows(merged)
+        os.replace(path + ".partial", path)
+
+    targets = [os.path.join(out, "critical_orifice.csv")]
+    if spec.get("results"):
+        targets.append(os.path.normpath(os.path.join(spec_dir, spec["results"])))
+    for path in targets:
+        write_csv(path, rows, "particles")
+        write_csv(path.replace(".csv", "_fit.csv"), fits, "particles")
+    # Chart: p_complete against the orifice, one curve per half-angle, Wilson intervals as
+    # bars, the logistic fit dashed.
+    def runs_text(pts):
+        lo, hi = min(r["runs"] for r in pts), max(r["runs"] for r in pts)
+        return f"{lo}" if lo == hi else f"{lo} to {hi}"
+
+    fig, ax = plt.subplots(figsize=(7.5, 4.8), dpi=120)
+    for k, f in enumerate(fits):
+        pts = [r for r in rows if r["half_angle_deg"] == f["half_angle_deg"]]
+        x = [100 * r["orifice_m"] for r in pts]
+        y = [r["p_complete"] for r in pts]
+        err = [[r["p_complete"] - r["ci_low"] for r in pts], [r["ci_high"] - r["p_complete"]
+                                                            for r in pts]]
+        line = ax.errorbar([v + 0.04 * (k - 1) for v in x], y, yerr=err, fmt="o", capsize=3,
+                           label=f"half-angle {f['half_angle_deg']} deg "
+                                 f"({runs_text(pts)} runs a point)")
+        if not math.isnan(f["logistic_a"]):
+            lo_x, hi_x = min(x), max(x)
+            grid = [lo_x + (hi_x - lo_x) * i / 100 for i in range(101)]
+            ax.plot(grid, [1 / (1 + math.exp(-max(-700, min(700, f["logistic_a"] +
+                                                            f["logistic_b_per_m"] * g / 100))))
+                           for g in grid], "--", color=line[0].get_color(), lw=1)
+    ax.set_xlabel("orifice length B (cm)")
+    ax.set_ylabel("probability of a complete discharge")
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_title(f"{particles}: complete discharges against the orifice", fontsize=10)
+    ax.legend(fontsize=8, loc="lower right")
+    fig.text(0.01, 0.01, "bars: 95 % Wilson intervals; dashed: logistic fit (maximum "
+             "likelihood; where no orifice has both outcomes, its steepness is a weak prior's); "
+             "points of one orifice spread apart to be seen", fontsize=7)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    chart = os.path.join(out, f"{name}.png")
+    fig.savefig(chart)
+    print(f"wrote {', '.join(targets)} (and *_fit.csv) and {chart}", file=sys.stderr)
+    for f in fits:
+        print(f"  {particles}, half-angle {f['half_angle_deg']} deg: B0 {f['B0_m']} m, B100 "
+              f"{f['B100_m']} m; logistic 5 % at {f['p05_orifice_m']:.4g} m "
+              f"[{f['p05_ci_low_m']:.4g}, {f['p05_ci_high_m']:.4g}], 95 % at "
+              f"{f['p95_orifice_m']:.4g} m [{f['p95_ci_low_m']:.4g}, {f['p95_ci_high_m']:.4g}]")
+    for r in rows:
+        print(f"  half-angle {r['half_angle_deg']}, orifice {r['orifice_m']:g} m: "
+              f"{r['complete']}/{r['runs']} complete, {r['blocked']} blocked, "
+              f"{r['out_of_time']} out of time, {r['failed']} failed; p = {r['p_complete']:.2f} "
+              f"[{r['ci_low']:.2f}, {r['ci_high']:.2f}]")
+
+
+class Progress:
+    """Runs done, running and left, and the time left at the CPU time per run so far."""
+
+    def __init__(self, total, workers, prefix=""):
+        self.total, self.workers, self.prefix = total, max(1, workers), prefix
+        self.done = 0
+        self.cpu = []  # of the runs made by this call (not those found done)
+
+    def report(self, key, r, reused):
+        self.done += 1
+        if not reused:
+            self.cpu.append(r.get("cpu_time_s") or r.get("wall_time_s") or 0)
+        left = self.total - self.done
+        running = min(self.workers, left)
+        eta = ""
+        if self.cpu and left:
+            sec = statistics.fmean(self.cpu) * left / self.workers
+            eta = f", about {sec / 60:.0f} min left" if sec >= 90 else f", about {sec:.0f} s left"
+        how = "done before" if reused else f"{r.get('cpu_time_s') or 0:.1f} s CPU"
+        print(f"  {self.prefix}[{self.done}/{self.total}] {key[0]}, seed {key[1]}: "
+              f"{r.get('status')} ({how}); {running} running, {left - running} waiting{eta}",
+              file=sys.stderr, flush=True)
+
+
+def parse_shard(text):
+    m = re.fullmatch(r"(\d+)/(\d+)", text or "")
+    if not m or not 0 <= int(m.group(1)) < int(m.group(2)):
+        fail(f"--shard {text}: expected K/N with 0 <= K < N, e.g. --shard 0/4")
+    return int(m.group(1)), int(m.group(2))
+
+
+def run_jobs(jobs, workers, progress):
+    """Runs jobs [(key, run_one args)] `workers` at a time; {key: result}."""
+    results = {}
+    with concurrent.futures.ThreadPoolExecutor(max_workers=workers) as ex:
+        futs = {}
+        for key, a in jobs:
+            reused = finished(a[2], run_record(a[1], a[3], a[4], a[5]))
+            futs[ex.submit(run_one, *a)] = (key, reused)
+        for fut in concurrent.futures.as_completed(futs):
+            key, reused = futs[fut]
+            results[key] = fut.result()
+            progress.report(key, results[key], reused)
+    return results
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("spec")
     ap.add_argument("--out")
-    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                    help="runs at a time on this machine (default: one per core)")
     ap.add_argument("--facet", default=None)
+    ap.add_argument("--fresh", action="store_true", help="rerun the runs already done")
     ap.add_argument("--reuse", action="store_true",
-                    help="keep runs whose outputs exist in DIR/runs (re-chart without rerunning)")
+                    help="also keep finished runs that do not record their overrides (made "
+                         "before runs did)")
+    ap.add_argument("--shard", help="K/N: run only runs K, K + N, ... of the grid")
+    ap.add_argument("--mpi", action="store_true",
+                    help="spread the runs over the ranks of an MPI job (under mpirun)")
+    ap.add_argument("--merge-only", action="store_true",
+                    help="run nothing; merge the runs done so far (clogging: the points "
+                         "count the runs they have)")
     args = ap.parse_args()
-    global RUN_THREADS
-    RUN_THREADS = 1 if args.jobs > 1 else 0
+    global RUN_THREADS, FRESH, REUSE_UNRECORDED
+    FRESH, REUSE_UNRECORDED = args.fresh, args.reuse
+    comm, rank, size = None, 0, 1
+    if args.mpi:
+        if args.shard:
+            fail("--mpi and --shard: choose one (under MPI each rank is a shard)")
+        try:
+            from mpi4py import MPI
+        except ImportError:
+            fail("--mpi needs mpi4py (Debian's python3-mpi4py, which scripts/install-deps.sh "
+                 "installs) and Debian's python3 (/usr/bin/python3)")
+        comm = MPI.COMM_WORLD
+        rank, size = comm.Get_rank(), comm.Get_size()
+        args.jobs = 1  # one run per rank: mpirun places the ranks on the cores
+    shard = (rank, size) if args.mpi else parse_shard(args.shard) if args.shard else (0, 1)
+    RUN_THREADS = 1 if args.jobs > 1 or shard[1] > 1 else 0
     spec = load(args.spec)
     name = spec.get("name", slug(os.path.splitext(os.path.basename(args.spec))[0]))
     out = args.out or os.path.join("out", "study_" + name)
@@ -176,48 +562,77 @@ def main():
         os.path.dirname(os.path.abspath(__file__)), "..", "build", "facet")
     if not os.path.exists(facet):
         fail(f"{facet}: no facet program (build it first: cmake --build build)")
-    seeds = spec.get("seeds", [1])
+    seeds = spec["seeds"]
     metric = spec.get("metric", "measured")
     os.makedirs(os.path.join(out, "runs"), exist_ok=True)
-    # Run a copy of the program, so that rebuilding it during a long study changes nothing.
-    copy = os.path.join(out, "facet")
-    shutil.copy2(facet, copy)
+    # Run a copy of the program, so that rebuilding it during a long study changes nothing
+    # (one copy per shard or rank: they may start at once).
+    copy = os.path.join(out, "facet" if shard[1] == 1 else f"facet.{shard[0]}")
+    shutil.copy2(facet, copy + ".partial")
+    os.replace(copy + ".partial", copy)
     facet = copy
+    mine = lambda i: i % shard[1] == shard[0]  # noqa: E731
+    tag = f"rank {rank}: " if args.mpi else f"shard {shard[0]}/{shard[1]}: " if shard[1] > 1 else ""
     starts = {seed: None for seed in seeds}
     if "prepare" in spec:
         # One packing per seed, made once (e.g. fill and settle); every setting starts from it,
         # so the settings are compared on the same packing.
-        print(f"study {name}: preparing {len(seeds)} packings ({' '.join(spec['prepare'])})",
+        dirs = {seed: os.path.join(out, "runs", f"prepare_seed{seed}") for seed in seeds}
+        jobs = [(("packing", seed), (facet, spec["scene"], dirs[seed], spec["prepare"], seed,
+                                     None)) for i, seed in enumerate(seeds) if mine(i)]
+        print(f"study {name}: {tag}preparing {len(jobs)} packings ({' '.join(spec['prepare'])})",
               file=sys.stderr)
-        with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as ex:
-            dirs = {seed: os.path.join(out, "runs", f"prepare_seed{seed}") for seed in seeds}
-            futs = {ex.submit(run_one, facet, spec["scene"], dirs[seed], spec["prepare"], seed,
-                              args.reuse): seed for seed in seeds}
-            for fut in concurrent.futures.as_completed(futs):
-                seed = futs[fut]
-                r = fut.result()
-                snap = os.path.join(dirs[seed], "settled.facet")
-                if not os.path.exists(snap):
-                    fail(f"preparing seed {seed}: no {snap} ({r.get('status')}: "
-                         f"{r.get('message')}); does the prepare run include a settle stage?")
-                print(f"  packing for seed {seed}: {r.get('status')} "
-                      f"({r.get('wall_time_s', 0):.1f} s)", file=sys.stderr)
-                starts[seed] = snap
-    jobs = [(s, seed) for s in spec["setting"] for seed in seeds]
-    print(f"study {name}: {len(spec['setting'])} settings x {len(seeds)} seeds = {len(jobs)} runs "
-          f"of {spec['scene']}, {args.jobs} at a time", file=sys.stderr)
-    results = {}
-    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as ex:
-        futs = {ex.submit(run_one, facet, spec["scene"],
-                          os.path.join(out, "runs", f"{slug(s['label'])}_seed{seed}"),
-                          s.get("set", []), seed, args.reuse, starts[seed]): (s["label"], seed)
-                for s, seed in jobs}
-        for n, fut in enumerate(concurrent.futures.as_completed(futs), 1):
-            key = futs[fut]
-            results[key] = fut.result()
-            r = results[key]
-            print(f"  [{n}/{len(jobs)}] {key[0]}, seed {key[1]}: {r.get('status')} "
-                  f"({r.get('wall_time_s', 0):.1f} s)", file=sys.stderr)
+        done = run_jobs(jobs, args.jobs, Progress(len(jobs), args.jobs, tag))
+        if comm:
+            comm.barrier()  # every rank's packings on disk before any rank starts from them
+        for i, seed in enumerate(seeds):
+            snap = os.path.join(dirs[seed], "settled.facet")
+            if not os.path.exists(snap) and not mine(i):
+                print(f"study {name}: {tag}the packing of seed {seed} is made by shard "
+                      f"{i % shard[1]}; rerun this shard once every shard has made its "
+                      "packings", file=sys.stderr)
+                return
+            if not os.path.exists(snap):
+                r = done.get(("packing", seed), {})
+                fail(f"preparing seed {seed}: no {snap} ({r.get('status')}: "
+                     f"{r.get('message')}); does the prepare run include a settle stage?")
+            starts[seed] = snap
+    # Seed by seed across the grid: a grid stopped part way has about as many runs at every
+    # point.
+    every = [((s["label"], seed), (facet, spec["scene"],
+                                   os.path.join(out, "runs", f"{slug(s['label'])}_seed{seed}"),
+                                   s.get("set", []), seed, starts[seed]))
+             for seed in seeds for s in spec["setting"]]
+    jobs = [j for i, j in enumerate(every) if mine(i) and not args.merge_only]
+    print(f"study {name}: {len(spec['setting'])} settings x {len(seeds)} seeds = {len(every)} "
+          f"runs of {spec['scene']}; {tag}{len(jobs)} of them, {args.jobs} at a time",
+          file=sys.stderr)
+    results = run_jobs(jobs, args.jobs, Progress(len(jobs), args.jobs, tag))
+    if comm:
+        gathered = comm.gather(results, root=0)
+        if rank != 0:
+            return
+        for part in gathered:
+            results.update(part)
+    # The other shards' runs, where they are done.
+    missing = 0
+    for key, a in every:
+        if key not in results:
+            if finished(a[2], run_record(a[1], a[3], a[4], a[5])) or (
+                    REUSE_UNRECORDED and os.path.exists(os.path.join(a[2], "summary.json"))):
+                results[key] = read_run(a[2])
+            else:
+                missing += 1
+    if missing and not (args.merge_only and metric == "clogging"):
+        print(f"study {name}: {tag}{missing} of {len(every)} runs are not done yet (other "
+              "shards); the merged outputs are written once every run is", file=sys.stderr)
+        return
+    if metric == "clogging":
+        if missing:
+            print(f"study {name}: merging the {len(every) - missing} of {len(every)} runs done "
+                  "so far", file=sys.stderr)
+        clogging(spec, name, out, seeds, results, os.path.dirname(os.path.abspath(args.spec)))
+        return
 
     rows = []
     for s in spec["setting"]:
@@ -262,15 +677,6 @@ def main():
     def sem(vals):
         vals = [v for v in vals if not math.isnan(v)]
         return statistics.stdev(vals) / math.sqrt(len(vals)) if len(vals) > 1 else math.nan
-
-    def wilson(k, n, z=1.96):
-        """95 % Wilson score interval of a proportion k / n."""
-        if n == 0:
-            return math.nan, math.nan
-        p = k / n
-        c = (p + z * z / (2 * n)) / (1 + z * z / n)
-        h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-        return max(0.0, c - h), min(1.0, c + h)
 
     def sign_test(a, b):
         """Exact two-sided binomial test of a against b discordant pairs (McNemar)."""

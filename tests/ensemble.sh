@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# The ensemble runner (scripts/study.py with a [grid]): the tiny hopper's 18-run grid
+# (tests/data/ensemble_spec.toml) run on this machine two at a time, under `mpirun -np 2`,
+# and as two shards must give the same merged results; the physics must hold (no sphere
+# passes an orifice shorter than itself, all pass one of five diameters); a rerun skips
+# what is done and redoes an interrupted run.
+# Usage: tests/ensemble.sh FACET SOURCE_DIR SCRATCH_DIR
+set -euo pipefail
+facet=$1 src=$2 scratch=$3/ensemble
+py=/usr/bin/python3
+study="$py $src/scripts/study.py $src/tests/data/ensemble_spec.toml --facet $facet"
+rm -rf "$scratch" && mkdir -p "$scratch"
+fail() { echo "ensemble.sh: FAILED: $*" >&2; exit 1; }
+
+$study --out "$scratch/local" --jobs 2 >"$scratch/local.out" 2>"$scratch/local.log" || fail "local run: $(tail -3 "$scratch/local.log")"
+# mpirun refuses root unless told; a cluster's user needs neither setting.
+OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 \
+  mpirun --oversubscribe -np 2 $study --out "$scratch/mpi" --mpi >"$scratch/mpi.out" 2>"$scratch/mpi.log" \
+  || fail "mpirun: $(tail -3 "$scratch/mpi.log")"
+for k in 0 1; do
+  $study --out "$scratch/shard" --shard $k/2 >"$scratch/shard$k.out" 2>"$scratch/shard$k.log" || fail "shard $k/2"
+done
+grep -q "runs are not done yet" "$scratch/shard0.log" || fail "shard 0/2 wrote merged outputs before shard 1 ran"
+grep -q "ranks\|rank 1:" "$scratch/mpi.log" || fail "no run on rank 1 in $scratch/mpi.log"
+
+# The merged tables, without the CPU times, are the same whichever way the runs went.
+strip() { $py - "$1" <<'PY'
+import csv, sys
+for r in csv.DictReader(open(sys.argv[1])):
+    r.pop("cpu_time_s", None)
+    print(r)
+PY
+}
+for t in critical_orifice critical_orifice_fit; do
+  for way in mpi shard; do
+    diff <(strip "$scratch/local/$t.csv") <(strip "$scratch/$way/$t.csv") >/dev/null \
+      || fail "$t.csv: $way differs from the local run"
+  done
+done
+
+# Physics: p_complete 0 below one diameter (0.8 cm), 1 at five diameters (5 cm).
+$py - "$scratch/local/critical_orifice.csv" <<'PY' || fail "physics"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 6, rows
+for r in rows:
+    p, d = float(r["p_complete"]), float(r["orifice_m"])
+    if d < 0.01:
+        assert p == 0 and int(r["blocked"]) == int(r["runs"]), r
+    if d >= 0.05:
+        assert p == 1 and float(r["flow_mean_kg_s"]) > 0, r
+PY
+
+# A rerun skips all 18; a run whose summary says interrupted is run again.
+$study --out "$scratch/local" >/dev/null 2>"$scratch/rerun.log"
+[ "$(grep -c "done before" "$scratch/rerun.log")" = 18 ] || fail "the rerun did not skip the 18 finished runs"
+summary=$(ls -d "$scratch"/local/runs/*seed2 | head -1)/summary.json
+$py - "$summary" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1])); j["status"] = "interrupted"; json.dump(j, open(sys.argv[1], "w"))
+PY
+$study --out "$scratch/local" >/dev/null 2>"$scratch/rerun2.log"
+[ "$(grep -c "done before" "$scratch/rerun2.log")" = 17 ] || fail "the interrupted run was not redone"
+diff <(strip "$scratch/local/critical_orifice.csv") <(strip "$scratch/mpi/critical_orifice.csv") >/dev/null \
+  || fail "the redone run changed the results"
+echo "ensemble.sh: local, mpirun -np 2 and 2 shards agree on 18 runs; physics and resume hold"
