@@ -96,6 +96,7 @@ add_library(facet_scene STATIC
   src/run/fill.cpp
   src/run/settle.cpp
   src/run/discharge_counter.cpp
+  src/run/packing.cpp
   src/run/describe.cpp
   src/run/summary.cpp
   src/run/runner.cpp

@@ -234,13 +234,17 @@ def read_run(out):
         j = json.load(f)
     cpu = os.path.join(out, "cpu_time_s")
     j["cpu_time_s"] = float(open(cpu).read()) if os.path.exists(cpu) else j.get("wall_time_s")
-    curve = []
+    curve, past = [], []
     path = os.path.join(out, "discharge.csv")
     if os.path.exists(path):
         with open(path) as f:
             for row in csv.DictReader(f):
-                curve.append((float(row["time_since_open_s"]), float(row["fraction_discharged"])))
+                t = float(row["time_since_open_s"])
+                curve.append((t, float(row["fraction_discharged"])))
+                if "fraction_past_orifice" in row:
+                    past.append((t, float(row["fraction_past_orifice"])))
     j["curve"] = curve
+    j["curve_past_orifice"] = past
     return j
 
 
@@ -402,11 +406,14 @@ def clogging(spec, name, out, seeds, results, spec_dir):
     def write_csv(path, new_rows, key):
         """Writes new_rows into the CSV at path, replacing the rows of the same particle set
         (another study may hold the others), whole: written beside it, then renamed."""
-        old = []
+        old, fields = [], list(new_rows[0].keys())
+        for r in new_rows:
+            fields += [k for k in r if k not in fields]
         if os.path.exists(path):
             with open(path) as f:
-                old = [r for r in csv.DictReader(f) if r.get(key) != str(particles)]
-        fields = list(new_rows[0].keys())
+                reader = csv.DictReader(f)
+                old = [r for r in reader if r.get(key) != str(particles)]
+                fields += [k for k in (reader.fieldnames or []) if k not in fields]
         merged = old + [{k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()}
                         for r in new_rows]
         def number(v):
@@ -423,12 +430,71 @@ def clogging(spec, name, out, seeds, results, spec_dir):
             w.writerows(merged)
         os.replace(path + ".partial", path)
 
+    # The same runs, for the study's other comparisons: per grid point the packing before
+    # opening (height, how the dice lie), the flow pattern at half the mass out, and the
+    # discharge curve on the experiment's clock (past the orifice) as a mean with its spread.
+    def msem(vals):
+        vals = [v for v in vals if v is not None and not math.isnan(v)]
+        if not vals:
+            return math.nan, math.nan
+        return statistics.fmean(vals), (statistics.stdev(vals) / math.sqrt(len(vals))
+                                        if len(vals) > 1 else math.nan)
+    extra, curves = [], []
+    for st in spec["setting"]:
+        v = st.get("values", {})
+        runs = [results[(st["label"], sd)] for sd in seeds if (st["label"], sd) in results]
+        if not runs:
+            continue
+        half = v.get("hopper.half_angle", scene.get("hopper", {}).get("half_angle"))
+        row = {"particles": particles, "half_angle_deg": half, "orifice_m": v["hopper.orifice"],
+               "runs": len(runs)}
+        row["packing_height_m"], row["packing_height_sem_m"] = msem(
+            [r.get("packing_height_m") for r in runs])
+        sets = sorted({o["set"] for r in runs for o in (r.get("packing") or {}).get(
+            "orientation", [])})
+        for key, name_ in (("flat_on_a_face", "flat"), ("a_face_to_the_plates", "to_plates")):
+            allv = []
+            for r in runs:
+                o = (r.get("packing") or {}).get("orientation", [])
+                n = sum(e["particles"] for e in o)
+                allv.append(sum(e[key] for e in o) / n if n else math.nan)
+            row[f"{name_}_fraction"], row[f"{name_}_fraction_sem"] = msem(allv)
+            for set_ in sets:
+                vals = []
+                for r in runs:
+                    for e in (r.get("packing") or {}).get("orientation", []):
+                        if e["set"] == set_ and e["particles"]:
+                            vals.append(e[key] / e["particles"])
+                row[f"{name_}_{set_}"] = msem(vals)[0]
+        fp = [r.get("flow_pattern_at_half") or {} for r in runs]
+        row["wall_to_centre_speed"], row["wall_to_centre_speed_sem"] = msem(
+            [f.get("wall_to_centre_speed") for f in fp if f])
+        row["first_through_s"], _ = msem([r.get("first_through_orifice_after_opening_s")
+                                          for r in runs])
+        extra.append(row)
+        cs = [r.get("curve_past_orifice") or r.get("curve") for r in runs]
+        cs = [c for c in cs if c]
+        if cs:
+            t_end = max(c[-1][0] for c in cs)
+            for i in range(int(t_end / 0.02) + 1):
+                t = 0.02 * i
+                vals = [at_time(c, t) for c in cs]
+                curves.append({"particles": particles, "half_angle_deg": half,
+                               "orifice_m": v["hopper.orifice"], "time_since_open_s": t,
+                               "runs": len(vals), "mean_fraction_past_orifice":
+                               statistics.fmean(vals),
+                               "sd": statistics.stdev(vals) if len(vals) > 1 else 0.0})
+
     targets = [os.path.join(out, "critical_orifice.csv")]
     if spec.get("results"):
         targets.append(os.path.normpath(os.path.join(spec_dir, spec["results"])))
     for path in targets:
         write_csv(path, rows, "particles")
         write_csv(path.replace(".csv", "_fit.csv"), fits, "particles")
+        if extra:
+            write_csv(path.replace("critical_orifice", "packing_and_flow"), extra, "particles")
+        if curves:
+            write_csv(path.replace("critical_orifice", "discharge_curves"), curves, "particles")
     # Chart: p_complete against the orifice, one curve per half-angle, Wilson intervals as
     # bars, the logistic fit dashed.
     def runs_text(pts):

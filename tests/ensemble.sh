@@ -31,7 +31,7 @@ for r in csv.DictReader(open(sys.argv[1])):
     print(r)
 PY
 }
-for t in critical_orifice critical_orifice_fit; do
+for t in critical_orifice critical_orifice_fit packing_and_flow discharge_curves; do
   for way in mpi shard; do
     diff <(strip "$scratch/local/$t.csv") <(strip "$scratch/$way/$t.csv") >/dev/null \
       || fail "$t.csv: $way differs from the local run"

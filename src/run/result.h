@@ -6,6 +6,7 @@
 
 #include "core/profile.h"
 #include "run/measure.h"
+#include "run/packing.h"
 #include "scene/scene.h"
 
 namespace facet {
@@ -57,6 +58,8 @@ struct RunResult {
   double settle_ke = -1;  // kinetic energy per particle at the end of settling (J)
   bool settled = false;
   double packing_height = -1;  // free-surface height above the orifice before opening (m)
+  PackingStats packing;        // the packing before opening (after settle)
+  FlowPattern flow_pattern;    // near the walls and the centre line, at half the mass out
   int particles = 0, discharged = 0;
   double discharged_mass = 0, fraction = 0;  // (kg), (-)
   bool blocked = false;

@@ -395,6 +395,8 @@ class Runner {
       step();
     }
     r_.open_time = sim_.state().time;
+    // The packing as the gate opens (after settle, or from a snapshot of it).
+    if (sc_.hopper.enabled) r_.packing = measurePacking(sc_, b_, sim_);
     if (b_.gate >= 0 && sc_.open.slide) {
       const double clear = slideGate(r_.open_time);
       say("open: the gate slides out along " +
@@ -436,6 +438,13 @@ class Runner {
           count.update(sim_.state().time, sim_.state().x, active, remove);
       r_.discharged = count.discharged();
       r_.discharged_mass = count.dischargedMass();
+      if (sc_.hopper.enabled && !r_.flow_pattern.measured &&
+          r_.discharged_mass >= 0.5 * b_.total_mass) {
+        r_.flow_pattern = measureFlowPattern(sc_, b_, sim_);
+        r_.flow_pattern.measured = true;
+        r_.flow_pattern.time_since_open = sim_.state().time - r_.open_time;
+        r_.flow_pattern.fraction = r_.discharged_mass / b_.total_mass;
+      }
       if (v == DischargeCounter::Verdict::Empty) {
         r_.message = "the silo is empty";
         break;

@@ -36,6 +36,33 @@ std::string summaryJson(const Scene& sc, const RunResult& r) {
   j["first_through_orifice_after_opening_s"] = num(r.first_through);
   j["steady_rate_after_opening_s"] = num(r.steady_after);
   j["packing_height_m"] = num(r.packing_height);
+  if (!r.packing.free_surface.empty()) {
+    ordered_json pk, surface = ordered_json::array(), sets = ordered_json::array();
+    for (const auto& [x, z] : r.packing.free_surface) surface.push_back({x, z});
+    pk["free_surface_x_z_m"] = surface;
+    for (const PackingStats::SetOrientation& o : r.packing.orientation) {
+      ordered_json e;
+      e["set"] = o.set;
+      e["particles"] = o.particles;
+      e["flat_on_a_face"] = o.flat;
+      e["a_face_to_the_plates"] = o.facing_plates;
+      sets.push_back(e);
+    }
+    pk["orientation"] = sets;
+    pk["flat_within_deg"] = PackingStats::kFlatDeg;
+    j["packing"] = pk;
+  }
+  if (r.flow_pattern.measured) {
+    ordered_json fp;
+    fp["time_since_open_s"] = num(r.flow_pattern.time_since_open);
+    fp["fraction_discharged"] = num(r.flow_pattern.fraction);
+    fp["wall_band_speed_m_per_s"] = num(r.flow_pattern.wall_speed);
+    fp["centre_band_speed_m_per_s"] = num(r.flow_pattern.centre_speed);
+    fp["wall_band_particles"] = r.flow_pattern.wall_particles;
+    fp["centre_band_particles"] = r.flow_pattern.centre_particles;
+    fp["wall_to_centre_speed"] = num(r.flow_pattern.ratio());
+    j["flow_pattern_at_half"] = fp;
+  }
   j["settle_kinetic_energy_per_particle_J"] = num(r.settle_ke);
   j["fill_end_s"] = num(r.fill_end);
   j["settle_end_s"] = num(r.settle_end);
