@@ -67,7 +67,7 @@ def load(path):
     except (OSError, tomllib.TOMLDecodeError) as e:
         fail(f"{path}: {e}")
     known = {"name", "scene", "facet", "seeds", "metric", "reference", "setting", "notes", "cost",
-             "prepare", "grid", "set", "particles", "results"}
+             "prepare", "grid", "set", "particles", "results", "compare_with"}
     for k in spec:
         if k not in known:
             fail(f"{path}: unknown key '{k}' (known: {', '.join(sorted(known))})")
@@ -495,6 +495,40 @@ def clogging(spec, name, out, seeds, results, spec_dir):
             write_csv(path.replace("critical_orifice", "packing_and_flow"), extra, "particles")
         if curves:
             write_csv(path.replace("critical_orifice", "discharge_curves"), curves, "particles")
+    # Against another particle set in the same results file (the dice study's spheres): the
+    # ratio of the flow rates of the complete runs at each half-angle and orifice both have,
+    # with its standard error (first order: the two relative errors added in quadrature).
+    other = spec.get("compare_with")
+    if other and spec.get("results"):
+        path = targets[-1]
+        with open(path) as f:
+            theirs = {(r["half_angle_deg"], float(r["orifice_m"])): r for r in csv.DictReader(f)
+                      if r["particles"] == other}
+        ratios = []
+        for r in rows:
+            o = theirs.get((str(r["half_angle_deg"]), r["orifice_m"]))
+            if not o or r["complete"] < 2 or int(o["complete"]) < 2:
+                continue
+            fa, sa = r["flow_mean_kg_s"], r["flow_sem_kg_s"]
+            fb, sb = float(o["flow_mean_kg_s"]), float(o["flow_sem_kg_s"])
+            q = fa / fb
+            e = q * math.hypot(sa / fa, sb / fb)
+            ratios.append({"half_angle_deg": r["half_angle_deg"], "orifice_m": r["orifice_m"],
+                           f"{particles}_complete": r["complete"], f"{other}_complete":
+                           int(o["complete"]), f"{particles}_flow_kg_s": fa,
+                           f"{other}_flow_kg_s": fb, "flow_ratio": q, "flow_ratio_sem": e,
+                           "ci95_low": q - 1.96 * e, "ci95_high": q + 1.96 * e})
+        if ratios:
+            out_path = os.path.join(os.path.dirname(path), f"{particles}_vs_{other}.csv")
+            with open(out_path + ".partial", "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=list(ratios[0].keys()))
+                w.writeheader()
+                w.writerows([{k: (f"{v:.6g}" if isinstance(v, float) else v)
+                              for k, v in x.items()} for x in ratios])
+            os.replace(out_path + ".partial", out_path)
+            print(f"wrote {out_path}: the flow rate of {particles} against {other}",
+                  file=sys.stderr)
+
     # Chart: p_complete against the orifice, one curve per half-angle, Wilson intervals as
     # bars, the logistic fit dashed.
     def runs_text(pts):

@@ -63,4 +63,20 @@ $study --out "$scratch/local" >/dev/null 2>"$scratch/rerun2.log"
 [ "$(grep -c "done before" "$scratch/rerun2.log")" = 17 ] || fail "the interrupted run was not redone"
 diff <(strip "$scratch/local/critical_orifice.csv") <(strip "$scratch/mpi/critical_orifice.csv") >/dev/null \
   || fail "the redone run changed the results"
+# Two particle sets in one results file, one compared with the other (compare_with): the same
+# runs under two names must give a flow-rate ratio of 1 (to the tables' 6 digits).
+for p in b a; do
+  sed "s|^particles = .*|particles = \"$p\"\nresults = \"$scratch/results/critical_orifice.csv\"$([ $p = a ] && echo '\ncompare_with = \"b\"')|; s|^scene = .*|scene = \"$src/tests/data/ensemble_hopper.toml\"|" \
+    "$src/tests/data/ensemble_spec.toml" > "$scratch/spec_$p.toml"
+  $py "$src/scripts/study.py" "$scratch/spec_$p.toml" --facet "$facet" --out "$scratch/local" >/dev/null 2>&1 \
+    || fail "particle set $p"
+done
+$py - "$scratch/results/a_vs_b.csv" <<'PY' || fail "a_vs_b.csv"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 2, rows  # the 5 cm orifice at both angles: the only points that emptied
+for r in rows:
+    assert abs(float(r["flow_ratio"]) - 1) < 2e-5 and float(r["flow_ratio_sem"]) > 0, r
+PY
+
 echo "ensemble.sh: local, mpirun -np 2 and 2 shards agree on 18 runs; physics and resume hold"
