@@ -86,7 +86,7 @@ add_library(facet_scene STATIC
   src/io/files.cpp
   src/io/snapshot.cpp
   src/io/output_folder.cpp
-  src/io/vtk.cpp
+  src/io/vtp.cpp
   src/scene/scene.cpp
   src/scene/reader.cpp
   src/scene/read_tables.cpp
@@ -172,6 +172,12 @@ if(FACET_BUILD_TESTS)
   add_test(NAME cli_bad_input
            COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_bad_input.sh $<TARGET_FILE:facet>
                    ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-scratch)
+
+  # ParaView's files read back by VTK's own readers against the snapshots, and the contact
+  # network's forces at rest against kn times the overlap (tests/paraview_files.py; 3 s).
+  add_test(NAME paraview_files_read_back_by_vtk
+           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/paraview_files.py
+                   $<TARGET_FILE:facet> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-scratch)
 
   # The ensemble runner: local, under mpirun -np 2 and in shards, the same merged results
   # (tests/ensemble.sh; about 30 s).

@@ -12,7 +12,7 @@ PACKAGES=(
   catch2
   libtomlplusplus-dev nlohmann-json3-dev
   python3 python3-matplotlib
-  openmpi-bin python3-mpi4py
+  openmpi-bin python3-mpi4py python3-vtk9
   clang libclang-rt-14-dev libomp-14-dev
 )
 if [ "$(id -u)" -ne 0 ]; then

@@ -226,8 +226,8 @@ TEST_CASE("fill pours every particle without overlap; a wide orifice empties the
   // layer in depth hold about two rows; the free surface is 1 to 4 diameters up.
   CHECK(r.packing_height > 0.01);
   CHECK(r.packing_height < 0.04);
-  for (const char* f :
-       {"summary.json", "discharge.csv", "log.txt", "final.facet", "final.vtk", "settled.facet"})
+  for (const char* f : {"summary.json", "discharge.csv", "log.txt", "final.facet", "final.vtp",
+                        "final_contacts.vtp", "settled.facet"})
     CHECK(std::filesystem::exists(o.out_dir + "/" + f));
   for (const auto& e : std::filesystem::directory_iterator(o.out_dir))
     CHECK_THAT(e.path().string(), !Contains(".partial"));

@@ -87,6 +87,12 @@ const std::vector<ContactPair>& Simulator::contactPairs() const {
 const std::vector<ContactPoint>& Simulator::contactPoints() const {
   return ws_->points;
 }
+const std::vector<double>& Simulator::pairNormalForces() const {
+  return ws_->pair_normal_force;
+}
+const std::vector<double>& Simulator::pairTangentialForces() const {
+  return ws_->pair_tangential_force;
+}
 Vec3 Simulator::contactForce(int i) const {
   return ws_->contact_force[i];
 }

@@ -53,6 +53,10 @@ class Simulator {
   // Contacts found in the last step: pairs index ranges of points.
   const std::vector<ContactPair>& contactPairs() const;
   const std::vector<ContactPoint>& contactPoints() const;
+  // Per pair of contactPairs(), in the last step: the normal force summed over its points
+  // (net: with damping and cohesion) and the magnitude of its tangential force (N).
+  const std::vector<double>& pairNormalForces() const;
+  const std::vector<double>& pairTangentialForces() const;
   // Total contact force (N) and torque (N m) on body i in the last step.
   Vec3 contactForce(int i) const;
   Vec3 contactTorque(int i) const;

@@ -72,7 +72,10 @@ struct Workspace {
   std::vector<Vec3> contact_torque;     // (nbody x 3) and its torque about the com (N m)
   std::vector<Vec3> v_pred, w_pred;     // (nbody x 3) velocities at t + dt for the laws
   std::vector<double> point_repulsion;  // per contact point of one pair (N), scratch
-  CollideCounts counts;                 // summed over the steps, for the benchmarks
+  // Per contact pair of the last step: the normal force summed over its points (net, N) and
+  // the magnitude of its tangential force (N), for the contact network's output.
+  std::vector<double> pair_normal_force, pair_tangential_force;
+  CollideCounts counts;  // summed over the steps, for the benchmarks
   // The parallel loops (core/parallel.h): thread count, and each block's own lists.
   int threads = 1;
   std::vector<std::vector<ContactPoint>> block_points;

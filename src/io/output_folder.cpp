@@ -11,9 +11,11 @@
 
 namespace facet {
 
-const char* const kRunOutputs[] = {"summary.json",  "log.txt",       "final.facet", "final.vtk",
-                                   "discharge.csv", "settled.facet", "movie.mp4",   "snapshots",
-                                   "frames",        nullptr};
+// final.vtk: what runs wrote before the ParaView files were .vtp (still an earlier run's).
+const char* const kRunOutputs[] = {
+    "summary.json",  "log.txt",      "final.facet", "final.vtp",     "final_contacts.vtp",
+    "particles.pvd", "contacts.pvd", "final.vtk",   "discharge.csv", "settled.facet",
+    "movie.mp4",     "snapshots",    "frames",      nullptr};
 
 namespace {
 

@@ -159,9 +159,22 @@ void checkOutputVolume(const Scene& sc, BuiltScene& b) {
   if (sc.runs(StageKind::Open)) longest += sc.open.delay;
   if (sc.runs(StageKind::Discharge)) longest += sc.discharge.max_time;
   if (sc.runs(StageKind::Run)) longest += sc.run.duration;
-  // About 250 bytes a body in each of the .facet and .vtk files, and their headers.
-  const double bytes =
-      (1000 + 250.0 * static_cast<double>(b.model.bodies.size())) * (sc.output.vtk ? 2 : 1);
+  // About 250 bytes a body in the .facet file; in the particles' .vtp, 24 a vertex, 8 an
+  // index and 108 a face (offset and cell data); in the contacts' about 3 lines a particle
+  // of 80 bytes each.
+  double bytes = 1000 + 250.0 * static_cast<double>(b.model.bodies.size());
+  if (sc.output.vtk)
+    for (int i : b.particles) {
+      const Shape& s = b.model.shapes[b.model.bodies[i].shape];
+      double v = 18, idx = 112, f = 32;  // a ball
+      if (s.type == ShapeType::Polyhedron) {
+        v = static_cast<double>(s.core.verts().size());
+        f = static_cast<double>(s.core.faces().size());
+        idx = 0;
+        for (const PolyFace& face : s.core.faces()) idx += static_cast<double>(face.verts.size());
+      }
+      bytes += 24 * v + 8 * idx + 108 * f + 3 * 80;
+    }
   const double total = longest / std::max(every, dt) * bytes;
   if (every < dt)
     b.warnings.push_back("[output] snapshot_interval = " + fmt("%.3g", every) +

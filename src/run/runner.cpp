@@ -12,7 +12,7 @@
 #include "io/files.h"
 #include "io/snapshot.h"
 #include "io/text.h"
-#include "io/vtk.h"
+#include "io/vtp.h"
 #include "run/describe.h"
 #include "run/discharge_counter.h"
 #include "run/fill.h"
@@ -29,28 +29,53 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Snapshots (.facet, and .vtk when asked) every [output] snapshot_interval, numbered.
+// The pairs in contact at the last step with their force magnitudes, for the network file.
+std::vector<PairForce> pairForcesOf(const Simulator& sim) {
+  std::vector<PairForce> out;
+  const auto& pairs = sim.contactPairs();
+  const auto& fn = sim.pairNormalForces();
+  const auto& ft = sim.pairTangentialForces();
+  for (size_t k = 0; k < pairs.size() && k < fn.size(); ++k)
+    out.push_back({pairs[k].a, pairs[k].b, fn[k], ft[k]});
+  return out;
+}
+
+// The ParaView files of one state: name.vtp (particles) and name_contacts.vtp.
+void writeParaView(const std::string& stem, const BuiltScene& b, const Simulator& sim) {
+  writeParticlesVtp(stem + ".vtp", b.model, sim.state(), b.set_of);
+  writeContactsVtp(stem + "_contacts.vtp", sim.state(), b.model, pairForcesOf(sim));
+}
+
+// Snapshots (.facet, and with [output] vtk the ParaView files, listed with their simulated
+// times in particles.pvd and contacts.pvd) every [output] snapshot_interval, numbered.
 class SnapshotWriter : public RunObserver {
  public:
-  SnapshotWriter(const Scene& sc, const BuiltScene& b, const std::string& dir,
+  SnapshotWriter(const Scene& sc, const BuiltScene& b, const Simulator& sim, const std::string& dir,
                  const std::function<SnapshotInfo()>& info)
-      : sc_(sc), b_(b), dir_(dir), info_(info) {}
+      : sc_(sc), b_(b), sim_(sim), dir_(dir), info_(info) {}
   double interval() const override { return sc_.output.snapshot_interval; }
-  void observe(const Model& model, const State& state) override {
+  void observe(const Model&, const State& state) override {
     std::filesystem::create_directories(dir_ + "/snapshots");
     char name[64];
-    std::snprintf(name, sizeof name, "/snapshots/state_%04d", count_++);
-    writeSnapshot(dir_ + name + ".facet", b_.model, state, info_());
-    if (sc_.output.vtk) writeVtk(dir_ + name + ".vtk", model, state, b_.set_of);
+    std::snprintf(name, sizeof name, "snapshots/state_%04d", count_++);
+    writeSnapshot(dir_ + "/" + name + ".facet", b_.model, state, info_());
+    if (!sc_.output.vtk) return;
+    writeParaView(dir_ + "/" + name, b_, sim_);
+    particles_.emplace_back(state.time, std::string(name) + ".vtp");
+    contacts_.emplace_back(state.time, std::string(name) + "_contacts.vtp");
+    writePvd(dir_ + "/particles.pvd", particles_);
+    writePvd(dir_ + "/contacts.pvd", contacts_);
   }
   int count() const { return count_; }
 
  private:
   const Scene& sc_;
   const BuiltScene& b_;
+  const Simulator& sim_;
   std::string dir_;
   std::function<SnapshotInfo()> info_;
   int count_ = 0;
+  std::vector<std::pair<double, std::string>> particles_, contacts_;
 };
 
 // A progress line every few wall seconds: simulated time, speed, the stage's own detail
@@ -98,7 +123,7 @@ class Runner {
         sim_(b.model),
         rng_(sc.seed * 7919 + 17),
         measure_(sc.measure, sc, b),
-        snapshots_(sc, b, o.out_dir, [this] { return snapshotInfo(); }),
+        snapshots_(sc, b, sim_, o.out_dir, [this] { return snapshotInfo(); }),
         progress_(o.progress_every, [this](const std::string& line) { say(line); }) {
     r_.dt = b.model.options.dt;
     r_.particles = static_cast<int>(b.particles.size());
@@ -493,10 +518,11 @@ class Runner {
     try {
       if (!r_.curve.empty()) writeFileAtomic(d + "/discharge.csv", dischargeCsv(r_.curve));
       writeSnapshot(d + "/final.facet", b_.model, sim_.state(), snapshotInfo());
-      if (sc_.output.vtk) writeVtk(d + "/final.vtk", b_.model, sim_.state(), b_.set_of);
+      if (sc_.output.vtk) writeParaView(d + "/final", b_, sim_);
       writeFileAtomic(d + "/summary.json", summaryJson(sc_, r_));
       say("outputs in " + d + "/: summary.json, log.txt, final.facet" +
-          std::string(sc_.output.vtk ? ", final.vtk" : "") +
+          std::string(sc_.output.vtk ? ", final.vtp, final_contacts.vtp" : "") +
+          std::string(sc_.output.vtk && snapshots_.count() ? ", particles.pvd, contacts.pvd" : "") +
           (r_.curve.empty() ? "" : ", discharge.csv") +
           (r_.settle_end >= 0 ? ", settled.facet" : "") +
           (snapshots_.count() ? ", snapshots/" : ""));

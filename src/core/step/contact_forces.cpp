@@ -35,7 +35,8 @@ void predictVelocities(const Model& model, const State& state, Workspace& ws) {
   }
 }
 
-void pairForces(const Model& model, State& state, Workspace& ws, const ContactPair& cp) {
+void pairForces(const Model& model, State& state, Workspace& ws, const ContactPair& cp,
+                double& normal_sum, double& tangential) {
   const Options& opt = model.options;
   const double dt = opt.dt;
   const int a = cp.a, b = cp.b;
@@ -96,6 +97,7 @@ void pairForces(const Model& model, State& state, Workspace& ws, const ContactPa
       rep[k] = nf.repulsive;
       f_rep_points += nf.repulsive;
       const Vec3 F = c.normal * ((1 - lam) * nf.net());
+      normal_sum += (1 - lam) * nf.net();
       apply(b, F, c.point);
       apply(a, -F, c.point);
     }
@@ -106,6 +108,7 @@ void pairForces(const Model& model, State& state, Workspace& ws, const ContactPa
     const NormalForce nf =
         normalForce(p, patch.mean_depth, -vrel.dot(patch.normal), m_eff, r_eff, patch.corners);
     const Vec3 F = patch.normal * (lam * nf.net());
+    normal_sum += lam * nf.net();
     apply(b, F, patch.center);
     apply(a, -F, patch.center);
     f_rep_total += lam * nf.repulsive;
@@ -121,6 +124,7 @@ void pairForces(const Model& model, State& state, Workspace& ws, const ContactPa
       h.last_step = state.step;
       const Vec3 Ft =
           tangentialForce(p, rep[k] * scale, c.normal, vt, dt, m_eff, c.depth, r_eff, h.tangential);
+      tangential += Ft.norm();
       apply(b, Ft, c.point);
       apply(a, -Ft, c.point);
     }
@@ -147,6 +151,7 @@ void pairForces(const Model& model, State& state, Workspace& ws, const ContactPa
   const Vec3 vt = vrel - nn * nn.dot(vrel);
   const Vec3 Ft = tangentialForce(p, f_rep_total, nn, vt, dt, m_eff, pts[deep].depth, r_eff,
                                   pair_hist.tangential);
+  tangential = Ft.norm();
   apply(b, Ft, at);
   apply(a, -Ft, at);
   // Rolling resistance, spheres only.
@@ -165,7 +170,11 @@ void contactForces(const Model& model, State& state, Workspace& ws) {
   std::fill(ws.contact_force.begin(), ws.contact_force.end(), Vec3::Zero());
   std::fill(ws.contact_torque.begin(), ws.contact_torque.end(), Vec3::Zero());
   predictVelocities(model, state, ws);
-  for (const ContactPair& cp : ws.pairs) pairForces(model, state, ws, cp);
+  const size_t n = ws.pairs.size();
+  ws.pair_normal_force.assign(n, 0.0);
+  ws.pair_tangential_force.assign(n, 0.0);
+  for (size_t k = 0; k < n; ++k)
+    pairForces(model, state, ws, ws.pairs[k], ws.pair_normal_force[k], ws.pair_tangential_force[k]);
   // Drop the springs of pairs that separated.
   for (auto it = state.history.begin(); it != state.history.end();) {
     if (it->second.last_step != state.step)
