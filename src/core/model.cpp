@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -198,6 +199,32 @@ void Model::finalize(double impact_speed) {
   }
   deriveStepConstants();
   finalized_ = true;
+}
+
+void Model::addMeshTopology(const std::vector<int>& tri_bodies,
+                            const std::vector<std::array<int, 3>>& tris) {
+  const int mesh = facets.empty() ? 0 : facets.back().mesh + 1;
+  if (facet_of.size() < bodies.size()) facet_of.resize(bodies.size(), -1);
+  const int first = static_cast<int>(facets.size());
+  std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> edges;  // (v, w) -> (tri, k)
+  std::map<int, std::vector<std::pair<int, int>>> verts;                  // v -> (body, k)
+  for (size_t t = 0; t < tris.size(); ++t) {
+    facets.push_back(MeshFacet{});
+    facets.back().mesh = mesh;
+    facet_of[tri_bodies[t]] = first + static_cast<int>(t);
+    for (int k = 0; k < 3; ++k) {
+      const int v = tris[t][k], w = tris[t][(k + 1) % 3];
+      edges[{std::min(v, w), std::max(v, w)}].emplace_back(static_cast<int>(t), k);
+      verts[v].emplace_back(tri_bodies[t], k);
+    }
+  }
+  for (const auto& [edge, uses] : edges)
+    if (uses.size() == 2)  // a manifold edge; more than two triangles: each keeps its own
+      for (int u : {0, 1})
+        facets[first + uses[u].first].edge_neighbour[uses[u].second] =
+            tri_bodies[uses[1 - u].first];
+  for (size_t t = 0; t < tris.size(); ++t)
+    for (int k = 0; k < 3; ++k) facets[first + t].at_vertex[k] = verts[tris[t][k]];
 }
 
 double Model::autoTimeStep(double steps_per_contact) const {

@@ -2,6 +2,7 @@
 // bodies' mass properties, materials and the pair table, walls and their motions, options).
 // The mutable part lives in State (core/state.h). Units: SI.
 #pragma once
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -100,6 +101,16 @@ struct StabilityInfo {
   std::vector<std::string> warnings;
 };
 
+// A triangle of a mesh wall, with what its neighbours in the mesh are: each triangle is a
+// thin wall body of its own, and a sphere on a shared edge or vertex touches several of them
+// at one point. The contacts keep one (core/step/collide.cpp, meshContacts).
+struct MeshFacet {
+  int mesh = 0;                          // which mesh wall (all its triangles share it)
+  int edge_neighbour[3] = {-1, -1, -1};  // body across edge k (core vertex k to k + 1), -1 none
+  // Per core vertex k: each triangle of the mesh at that vertex, as (body, its vertex index).
+  std::vector<std::pair<int, int>> at_vertex[3];
+};
+
 class Model {
  public:
   std::vector<Shape> shapes;
@@ -107,6 +118,15 @@ class Model {
   std::vector<PairOverride> pair_overrides;
   std::vector<Body> bodies;
   Options options;
+  // Mesh walls: per body, its index into facets, or -1 (not a mesh triangle).
+  std::vector<int> facet_of;
+  std::vector<MeshFacet> facets;
+  int facetOf(int body) const {
+    return body < static_cast<int>(facet_of.size()) ? facet_of[body] : -1;
+  }
+  // Registers the triangles of one mesh wall: bodies[k] is triangle k, whose core vertices
+  // are the mesh's vertices tris[k][0..2] in that order.
+  void addMeshTopology(const std::vector<int>& bodies, const std::vector<std::array<int, 3>>& tris);
 
   int addShape(const Shape& s);
   int addMaterial(const Material& m);

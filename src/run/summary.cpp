@@ -60,7 +60,11 @@ std::string summaryJson(const Scene& sc, const RunResult& r) {
     fp["centre_band_speed_m_per_s"] = num(r.flow_pattern.centre_speed);
     fp["wall_band_particles"] = r.flow_pattern.wall_particles;
     fp["centre_band_particles"] = r.flow_pattern.centre_particles;
-    fp["wall_to_centre_speed"] = num(r.flow_pattern.ratio());
+    // Null when a band is empty (a hopper with no particles left near its walls or centre).
+    fp["wall_to_centre_speed"] =
+        r.flow_pattern.wall_particles > 0 && r.flow_pattern.centre_particles > 0
+            ? num(r.flow_pattern.ratio())
+            : ordered_json(nullptr);
     j["flow_pattern_at_half"] = fp;
   }
   j["settle_kinetic_energy_per_particle_J"] = num(r.settle_ke);

@@ -1,6 +1,7 @@
 // buildScene: a scene's model, with the slice hopper's walls and gate and the
 // bookkeeping the stages need (see scene.h).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -116,6 +117,7 @@ void buildScene(const Scene& sc, BuiltScene& out) {
     auto add = [&](int shape, const Vec3& x, const Quat& r) {
       const int b = m.addWall(shape, mat, x, r, w.motion);
       m.bodies[b].mobility = mobility;
+      return b;
     };
     if (w.type == WallSpec::Plane) {
       add(m.addShape(makePlane(w.name)), w.point, Quat::FromTwoVectors(Vec3::UnitZ(), w.normal));
@@ -129,11 +131,22 @@ void buildScene(const Scene& sc, BuiltScene& out) {
         throw SceneError(sc.path + ": [[wall]] '" + w.name + "': " + e.what());
       }
       // Each triangle is a thin wall piece (both sides solid): any wall shape, convex or not.
+      // The mesh's topology lets a sphere on a shared edge or vertex touch it once.
+      std::vector<int> bodies;
+      std::vector<std::array<int, 3>> tris;
       for (const auto& tri : tm.tris) {
         const Vec3 a = tm.verts[tri[0]], b = tm.verts[tri[1]], c = tm.verts[tri[2]];
         const Vec3 g = (a + b + c) / 3;
-        add(m.addShape(makeTriangle(a, b, c, w.name)), w.point + q * g, q);
+        const int shape = m.addShape(makeTriangle(a, b, c, w.name));
+        const std::vector<Vec3>& core = m.shapes[shape].core.verts();
+        if (core.size() != 3 || (core[0] - (a - g)).norm() > 1e-12 * (1 + a.norm()) ||
+            (core[1] - (b - g)).norm() > 1e-12 * (1 + b.norm()))
+          throw SceneError(sc.path + ": [[wall]] '" + w.name +
+                           "': a triangle's corners were reordered (internal error)");
+        bodies.push_back(add(shape, w.point + q * g, q));
+        tris.push_back({tri[0], tri[1], tri[2]});
       }
+      m.addMeshTopology(bodies, tris);
     }
   }
   out.set_of.assign(m.bodies.size(), -1);

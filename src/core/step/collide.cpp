@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "collision/collision_world.h"
 #include "collision/exact_manifold.h"
@@ -282,6 +283,122 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
            });
 }
 
+// Spheres (and discs) against mesh walls. Each triangle is a body of its own, so a sphere on
+// an edge or a vertex that triangles share touches each of them at the same point, and a
+// sphere over one triangle near its edge also touches the neighbour's edge, at a slant: forces
+// a smooth surface does not have. The contacts kept are those in their feature's region of
+// the mesh (the Voronoi regions of a polyhedral surface):
+// - on a triangle's face: always;
+// - on an edge: if no triangle lies across it, or the direction from the surface to the
+//   sphere's centre does not point beyond the neighbour's side of the edge (a flat or
+//   concave edge has no region of its own: its faces' contacts hold the sphere);
+// - on a vertex: if no mesh edge at the vertex points towards the sphere's centre;
+// and of contacts at one point with one normal, the first. Polyhedra against mesh walls
+// keep every contact (not handled here).
+void meshContacts(const Model& model, const State& state, Workspace& ws) {
+  if (model.facets.empty()) return;
+  struct Hit {
+    size_t pair;
+    int sphere, mesh;
+    Vec3 q, u;  // closest point on the triangle; unit direction from it to the centre
+    bool keep;
+  };
+  std::vector<Hit> hits;
+  for (size_t k = 0; k < ws.pairs.size(); ++k) {
+    const ContactPair& cp = ws.pairs[k];
+    int sphere = cp.a, tri = cp.b;
+    double sign = -1;  // the normal points from a to b
+    if (model.facetOf(tri) < 0 || !isRound(model.shapes[model.bodies[sphere].shape].type)) {
+      std::swap(sphere, tri);
+      sign = 1;
+      if (model.facetOf(tri) < 0 || !isRound(model.shapes[model.bodies[sphere].shape].type))
+        continue;
+    }
+    const ContactPoint& c = ws.points[cp.first];
+    const double r = model.shapes[model.bodies[sphere].shape].sweep_radius;
+    const Vec3 u = sign * c.normal;
+    const Vec3 q = state.x[sphere] - u * (r - c.depth);
+    const MeshFacet& f = model.facets[model.facetOf(tri)];
+    const std::vector<Vec3>& V = ws.posed(model, state, tri).verts;
+    // Barycentric coordinates of q: which feature it lies on.
+    const Vec3 e0 = V[1] - V[0], e1 = V[2] - V[0], w = q - V[0];
+    const double d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1);
+    const double den = d00 * d11 - d01 * d01;
+    const double l1 = (d11 * w.dot(e0) - d01 * w.dot(e1)) / den;
+    const double l2 = (d00 * w.dot(e1) - d01 * w.dot(e0)) / den;
+    const double l[3] = {1 - l1 - l2, l1, l2};
+    constexpr double eps = 1e-9;
+    int zeros = 0, zero = -1, one = -1;
+    for (int i = 0; i < 3; ++i) {
+      if (l[i] <= eps) ++zeros, zero = i;
+      if (l[i] >= 1 - eps) one = i;
+    }
+    bool keep = true;
+    if (zeros == 1) {  // on edge k, from vertex k to k + 1, opposite vertex `zero`
+      const int e = (zero + 1) % 3, nb = f.edge_neighbour[e];
+      if (nb >= 0) {
+        const Vec3 P = V[e], Q = V[(e + 1) % 3];
+        const std::vector<Vec3>& W = ws.posed(model, state, nb).verts;
+        Vec3 R = W[0];  // the neighbour's third corner: the one farthest from the edge
+        const Vec3 t = (Q - P).normalized();
+        double far = -1;
+        for (const Vec3& x : W) {
+          const double dist = ((x - P) - t * t.dot(x - P)).norm();
+          if (dist > far) far = dist, R = x;
+        }
+        Vec3 out = (P - R) - t * t.dot(P - R);  // in the neighbour's plane, away from it
+        out.normalize();
+        keep = u.dot(out) >= -eps;
+      }
+    } else if (zeros == 2 && one >= 0) {  // on vertex `one`
+      for (const auto& [body, j] : f.at_vertex[one]) {
+        const std::vector<Vec3>& W = ws.posed(model, state, body).verts;
+        for (int o : {(j + 1) % 3, (j + 2) % 3})
+          if (u.dot(W[o] - W[j]) > eps * (W[o] - W[j]).norm()) keep = false;
+      }
+    }
+    hits.push_back({k, sphere, f.mesh, q, u, keep});
+  }
+  if (hits.empty()) return;
+  // One contact per point and normal, per sphere and mesh.
+  std::vector<size_t> order(hits.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) {
+    return std::tie(hits[x].sphere, hits[x].mesh) < std::tie(hits[y].sphere, hits[y].mesh);
+  });
+  for (size_t i = 0; i < order.size(); ++i) {
+    Hit& h = hits[order[i]];
+    if (!h.keep) continue;
+    const double r = model.shapes[model.bodies[h.sphere].shape].sweep_radius;
+    for (size_t j = i; j-- > 0;) {
+      const Hit& g = hits[order[j]];
+      if (g.sphere != h.sphere || g.mesh != h.mesh) break;
+      if (g.keep && (g.q - h.q).norm() <= 1e-9 * r + 1e-15 && g.u.dot(h.u) >= 1 - 1e-12) {
+        h.keep = false;
+        break;
+      }
+    }
+  }
+  std::vector<char> drop(ws.pairs.size(), 0);
+  bool any = false;
+  for (const Hit& h : hits)
+    if (!h.keep) drop[h.pair] = 1, any = true;
+  if (!any) return;
+  std::vector<ContactPair> pairs;
+  std::vector<ContactPoint> points;
+  for (size_t k = 0; k < ws.pairs.size(); ++k) {
+    if (drop[k]) continue;
+    ContactPair cp = ws.pairs[k];
+    const int first = static_cast<int>(points.size());
+    points.insert(points.end(), ws.points.begin() + cp.first,
+                  ws.points.begin() + cp.first + cp.count);
+    cp.first = first;
+    pairs.push_back(cp);
+  }
+  ws.pairs.swap(pairs);
+  ws.points.swap(points);
+}
+
 // Exact manifolds of the polyhedron pairs not skipped, in parallel blocks (core/parallel.h):
 // each block appends to its own lists, joined afterwards in pair order. Keeps a direction
 // for every close pair (GJK's, or the deepest point's normal when in contact), so a pair
@@ -390,6 +507,7 @@ void collide(const Model& model, State& state, Workspace& ws, Profile* profile) 
     StageTimer t(profile, Stage::Narrowphase);
     poseBodies(model, state, ws);
     narrowphase(model, state, ws);
+    meshContacts(model, state, ws);
   }
   {
     StageTimer t(profile, Stage::Manifold);
