@@ -115,3 +115,63 @@ TEST_CASE("mesh walls: a sphere resting on a shared edge sinks as on a plane, no
     CHECK_THAT(0.005 - sim.state().x[rig.ball].z(), WithinRel(m * 9.81 / 1e4, 1e-3));
   }
 }
+
+TEST_CASE("mesh walls: inside a finely triangulated cone a sphere feels the smooth cone's force",
+          "[mesh]") {
+  // A hopper cone of half-angle 30 degrees from 2 to 8.5 cm radius, 3000 segments around (a
+  // facet's middle lies at most 4.7e-8 m inside the cone: 0.05 % of the overlap used), each
+  // segment two long triangles, so that the sphere meets faces, the concave edges between
+  // segments and the edges and vertices along the rims.
+  const int n = 3000;
+  const double a = 30 * kPi / 180, r0 = 0.02, r1 = 0.085, h = (r1 - r0) / std::tan(a);
+  std::ostringstream o;
+  o.precision(17);
+  for (int k = 0; k < n; ++k) {
+    const double t = 2 * kPi * k / n;
+    o << "v " << r0 * std::cos(t) << " " << r0 * std::sin(t) << " 0\n";
+    o << "v " << r1 * std::cos(t) << " " << r1 * std::sin(t) << " " << h << "\n";
+  }
+  for (int k = 0; k < n; ++k) {
+    const int b0 = 1 + 2 * k, t0 = b0 + 1, b1 = 1 + 2 * ((k + 1) % n), t1 = b1 + 1;
+    o << "f " << b0 << " " << b1 << " " << t1 << "\nf " << b0 << " " << t1 << " " << t0 << "\n";
+  }
+  std::ofstream(scratch("cone.obj")) << o.str();
+  const std::string scene = scratch("cone.toml");
+  std::ofstream(scene) << "[scene]\nname = \"cone\"\ndt = 1e-5\nstages = [\"run\"]\n"
+                          "[[material]]\nname = \"ball\"\ndensity = 1000\nkn = 1e4\n"
+                          "restitution = 0.5\nfriction = 0.3\n"
+                          "[[particles]]\nname = \"ball\"\nshape = \"sphere\"\n"
+                          "diameter = 0.01\ncount = 1\nmaterial = \"ball\"\n"
+                          "positions = [[0.0, 0.0, 0.05]]\n"
+                          "[[wall]]\ntype = \"mesh\"\nfile = \"cone.obj\"\nmaterial = \"ball\"\n";
+  const Scene sc = loadScene(scene);
+  BuiltScene b;
+  buildScene(sc, b);
+  REQUIRE(b.model.facets.size() == 2 * n);
+  const int ball = b.particles[0];
+  const double R = 0.005, delta = 1e-4, kn = 1e4;
+  Simulator sim(b.model);
+  int bad = 0, samples = 0;
+  for (int i = 0; i < 37; ++i)
+    for (double frac : {0.3, 0.5, 0.77}) {
+      // On a vertex line, on a concave edge, on faces: azimuths at and between the segments.
+      const double t = 2 * kPi * (i * 81.0 + 0.5 * (i % 3)) / n;
+      const double z = frac * h, rho = r0 + z * std::tan(a);
+      const Vec3 radial(std::cos(t), std::sin(t), 0);
+      const Vec3 inward = -std::cos(a) * radial + std::sin(a) * Vec3::UnitZ();
+      sim.setPose(ball, rho * radial + Vec3(0, 0, z) + inward * (R - delta), Quat::Identity());
+      sim.computeForces();
+      const Vec3 F = sim.contactForce(ball);
+      ++samples;
+      const bool ok = sim.contactPairs().size() == 1 &&
+                      std::abs(F.norm() - kn * delta) <= 1e-3 * kn * delta &&
+                      F.normalized().dot(inward) >= std::cos(2 * kPi / n);
+      if (!ok && bad++ < 5)
+        FAIL_CHECK("azimuth " << t << ", z " << z << ": " << sim.contactPairs().size()
+                              << " contacts, |F| " << F.norm() << " N against the cone's "
+                              << kn * delta << " N, off its normal by "
+                              << std::acos(std::min(1.0, F.normalized().dot(inward))) << " rad");
+    }
+  CHECK(samples == 111);
+  CHECK(bad == 0);
+}

@@ -293,14 +293,20 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
 //   sphere's centre does not point beyond the neighbour's side of the edge (a flat or
 //   concave edge has no region of its own: its faces' contacts hold the sphere);
 // - on a vertex: if no mesh edge at the vertex points towards the sphere's centre;
-// and of contacts at one point with one normal, the first. Polyhedra against mesh walls
-// keep every contact (not handled here).
+// and of contacts at one point with one normal, the first. A concave edge between nearly
+// coplanar triangles (a tessellated curved wall seen from inside) would still hold the sphere
+// with both faces, each at nearly the full overlap: twice the smooth surface's force. Of
+// contacts whose normals are within kMeshSmoothDeg of each other, the deepest is kept: the
+// mesh is taken as a smooth surface there, as its drawing meant (a real corner's faces meet
+// at far more than that). Polyhedra against mesh walls keep every contact (not handled here).
+constexpr double kMeshSmoothDeg = 10;
 void meshContacts(const Model& model, const State& state, Workspace& ws) {
   if (model.facets.empty()) return;
   struct Hit {
     size_t pair;
     int sphere, mesh;
     Vec3 q, u;  // closest point on the triangle; unit direction from it to the centre
+    double depth;
     bool keep;
   };
   std::vector<Hit> hits;
@@ -357,7 +363,7 @@ void meshContacts(const Model& model, const State& state, Workspace& ws) {
           if (u.dot(W[o] - W[j]) > eps * (W[o] - W[j]).norm()) keep = false;
       }
     }
-    hits.push_back({k, sphere, f.mesh, q, u, keep});
+    hits.push_back({k, sphere, f.mesh, q, u, c.depth, keep});
   }
   if (hits.empty()) return;
   // One contact per point and normal, per sphere and mesh.
@@ -366,16 +372,32 @@ void meshContacts(const Model& model, const State& state, Workspace& ws) {
   std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) {
     return std::tie(hits[x].sphere, hits[x].mesh) < std::tie(hits[y].sphere, hits[y].mesh);
   });
-  for (size_t i = 0; i < order.size(); ++i) {
-    Hit& h = hits[order[i]];
-    if (!h.keep) continue;
-    const double r = model.shapes[model.bodies[h.sphere].shape].sweep_radius;
-    for (size_t j = i; j-- > 0;) {
-      const Hit& g = hits[order[j]];
-      if (g.sphere != h.sphere || g.mesh != h.mesh) break;
-      if (g.keep && (g.q - h.q).norm() <= 1e-9 * r + 1e-15 && g.u.dot(h.u) >= 1 - 1e-12) {
-        h.keep = false;
-        break;
+  const double smooth = std::cos(kMeshSmoothDeg * kPi / 180);
+  for (size_t g0 = 0, g1 = 0; g0 < order.size(); g0 = g1) {
+    const Hit& first = hits[order[g0]];
+    for (g1 = g0 + 1; g1 < order.size() && hits[order[g1]].sphere == first.sphere &&
+                      hits[order[g1]].mesh == first.mesh;
+         ++g1) {
+    }
+    const double r = model.shapes[model.bodies[first.sphere].shape].sweep_radius;
+    // One contact per point and normal: the first.
+    for (size_t i = g0; i < g1; ++i) {
+      Hit& h = hits[order[i]];
+      for (size_t j = g0; h.keep && j < i; ++j) {
+        const Hit& g = hits[order[j]];
+        if (g.keep && (g.q - h.q).norm() <= 1e-9 * r + 1e-15 && g.u.dot(h.u) >= 1 - 1e-12)
+          h.keep = false;
+      }
+    }
+    // A smooth stretch of the mesh: of normals within kMeshSmoothDeg, the deepest (the first
+    // of equal depths).
+    for (size_t i = g0; i < g1; ++i) {
+      Hit& h = hits[order[i]];
+      for (size_t j = g0; h.keep && j < g1; ++j) {
+        const Hit& g = hits[order[j]];
+        if (j != i && g.keep && g.u.dot(h.u) >= smooth &&
+            (g.depth > h.depth || (g.depth == h.depth && j < i)))
+          h.keep = false;
       }
     }
   }
