@@ -175,3 +175,30 @@ TEST_CASE("mesh walls: inside a finely triangulated cone a sphere feels the smoo
   CHECK(samples == 111);
   CHECK(bad == 0);
 }
+
+TEST_CASE("mesh walls: a scene of dice on a mesh is warned that each triangle pushes alone",
+          "[mesh]") {
+  // Polyhedra against a mesh still meet each triangle as a wall of its own (a rounded d6
+  // resting across triangles of a flat mesh is pushed 2 to 6 times as hard as by a plane);
+  // until that is handled, facet check says so, and says nothing for spheres.
+  PlaneRig spheres;
+  checkFit(spheres.sc, spheres.b);
+  for (const std::string& w : spheres.b.warnings)
+    CHECK_THAT(w, !Catch::Matchers::Contains("mesh wall"));
+  const std::string scene = scratch("grid_dice.toml");
+  std::ofstream(scene)
+      << "[scene]\nname = \"grid_dice\"\ndt = 1e-5\nstages = [\"run\"]\n"
+         "[[material]]\nname = \"m\"\ndensity = 1000\nkn = 1e4\n"
+         "restitution = 0.5\nfriction = 0.3\n"
+         "[[particles]]\nname = \"die\"\nshape = \"" FACET_SOURCE_DIR
+         "/shapes/d6_rounded.obj\"\ncount = 1\nmaterial = \"m\"\n"
+         "positions = [[0.0, 0.0, 0.1]]\n"
+         "[[wall]]\ntype = \"mesh\"\nfile = \"grid_plane.obj\"\nmaterial = \"m\"\n";
+  const Scene sc = loadScene(scene);
+  BuiltScene b;
+  buildScene(sc, b);
+  checkFit(sc, b);
+  bool warned = false;
+  for (const std::string& w : b.warnings) warned |= w.find("mesh wall") != std::string::npos;
+  CHECK(warned);
+}
