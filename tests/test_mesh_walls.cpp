@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "core/simulator.h"
@@ -15,6 +16,10 @@ using namespace facet;
 using Catch::Matchers::WithinRel;
 
 namespace {
+
+Quat about(const Vec3& axis, double deg) {
+  return Quat(Eigen::AngleAxisd(deg * kPi / 180, axis.normalized()));
+}
 
 std::string scratch(const std::string& name) {
   const std::string d = std::string(FACET_SCRATCH_DIR) + "/mesh_walls";
@@ -41,6 +46,24 @@ std::string gridPlane(int n, double h) {
         o << "f " << a << " " << b << " " << d << "\nf " << b << " " << c << " " << d << "\n";
     }
   return o.str();
+}
+
+// A cone's inside: n segments around from radius r0 at z = 0 to r1, half-angle a (rad) from
+// the vertical; each segment two long triangles; as scratch/cone.obj.
+void writeCone(int n, double a, double r0, double r1) {
+  const double h = (r1 - r0) / std::tan(a);
+  std::ostringstream o;
+  o.precision(17);
+  for (int k = 0; k < n; ++k) {
+    const double t = 2 * kPi * k / n;
+    o << "v " << r0 * std::cos(t) << " " << r0 * std::sin(t) << " 0\n";
+    o << "v " << r1 * std::cos(t) << " " << r1 * std::sin(t) << " " << h << "\n";
+  }
+  for (int k = 0; k < n; ++k) {
+    const int b0 = 1 + 2 * k, t0 = b0 + 1, b1 = 1 + 2 * ((k + 1) % n), t1 = b1 + 1;
+    o << "f " << b0 << " " << b1 << " " << t1 << "\nf " << b0 << " " << t1 << " " << t0 << "\n";
+  }
+  std::ofstream(scratch("cone.obj")) << o.str();
 }
 
 struct PlaneRig {
@@ -124,18 +147,7 @@ TEST_CASE("mesh walls: inside a finely triangulated cone a sphere feels the smoo
   // segments and the edges and vertices along the rims.
   const int n = 3000;
   const double a = 30 * kPi / 180, r0 = 0.02, r1 = 0.085, h = (r1 - r0) / std::tan(a);
-  std::ostringstream o;
-  o.precision(17);
-  for (int k = 0; k < n; ++k) {
-    const double t = 2 * kPi * k / n;
-    o << "v " << r0 * std::cos(t) << " " << r0 * std::sin(t) << " 0\n";
-    o << "v " << r1 * std::cos(t) << " " << r1 * std::sin(t) << " " << h << "\n";
-  }
-  for (int k = 0; k < n; ++k) {
-    const int b0 = 1 + 2 * k, t0 = b0 + 1, b1 = 1 + 2 * ((k + 1) % n), t1 = b1 + 1;
-    o << "f " << b0 << " " << b1 << " " << t1 << "\nf " << b0 << " " << t1 << " " << t0 << "\n";
-  }
-  std::ofstream(scratch("cone.obj")) << o.str();
+  writeCone(n, a, r0, r1);
   const std::string scene = scratch("cone.toml");
   std::ofstream(scene) << "[scene]\nname = \"cone\"\ndt = 1e-5\nstages = [\"run\"]\n"
                           "[[material]]\nname = \"ball\"\ndensity = 1000\nkn = 1e4\n"
@@ -176,29 +188,127 @@ TEST_CASE("mesh walls: inside a finely triangulated cone a sphere feels the smoo
   CHECK(bad == 0);
 }
 
-TEST_CASE("mesh walls: a scene of dice on a mesh is warned that each triangle pushes alone",
-          "[mesh]") {
-  // Polyhedra against a mesh still meet each triangle as a wall of its own (a rounded d6
-  // resting across triangles of a flat mesh is pushed 2 to 6 times as hard as by a plane);
-  // until that is handled, facet check says so, and says nothing for spheres.
-  PlaneRig spheres;
-  checkFit(spheres.sc, spheres.b);
-  for (const std::string& w : spheres.b.warnings)
-    CHECK_THAT(w, !Catch::Matchers::Contains("mesh wall"));
-  const std::string scene = scratch("grid_dice.toml");
-  std::ofstream(scene)
-      << "[scene]\nname = \"grid_dice\"\ndt = 1e-5\nstages = [\"run\"]\n"
-         "[[material]]\nname = \"m\"\ndensity = 1000\nkn = 1e4\n"
-         "restitution = 0.5\nfriction = 0.3\n"
-         "[[particles]]\nname = \"die\"\nshape = \"" FACET_SOURCE_DIR
-         "/shapes/d6_rounded.obj\"\ncount = 1\nmaterial = \"m\"\n"
-         "positions = [[0.0, 0.0, 0.1]]\n"
-         "[[wall]]\ntype = \"mesh\"\nfile = \"grid_plane.obj\"\nmaterial = \"m\"\n";
-  const Scene sc = loadScene(scene);
+namespace {
+
+// A rounded d6 (the shape library's) and one wall, a mesh file or a plane; the die's force and
+// torque pressed `delta` into the wall at x with the face, edge or corner `q` turns down.
+struct DieRig {
+  Scene sc;
   BuiltScene b;
-  buildScene(sc, b);
-  checkFit(sc, b);
-  bool warned = false;
-  for (const std::string& w : b.warnings) warned |= w.find("mesh wall") != std::string::npos;
-  CHECK(warned);
+  int die = 0;
+  explicit DieRig(const std::string& wall) {
+    const std::string scene =
+        scratch("die_" + std::to_string(std::hash<std::string>{}(wall)) + ".toml");
+    std::ofstream(scene) << "[scene]\nname = \"die\"\ndt = 1e-5\nstages = [\"run\"]\n"
+                            "[[material]]\nname = \"m\"\ndensity = 1000\nkn = 1e4\n"
+                            "restitution = 0.5\nfriction = 0.3\n"
+                            "[[particles]]\nname = \"die\"\nshape = \"" FACET_SOURCE_DIR
+                            "/shapes/d6_rounded.obj\"\ncount = 1\nmaterial = \"m\"\n"
+                            "positions = [[0.0, 0.0, 0.1]]\n"
+                         << wall;
+    sc = loadScene(scene);
+    buildScene(sc, b);
+    die = b.particles[0];
+  }
+  // Force and torque with the die's lowest point along -n at `delta` past the plane n.x = c.
+  std::pair<Vec3, Vec3> press(Simulator& sim, const Vec3& at, const Quat& q, const Vec3& n,
+                              double delta) {
+    const Shape& s = b.model.shapes[b.model.bodies[die].shape];
+    double low = 1e300;
+    for (const Vec3& v : s.core.verts()) low = std::min(low, n.dot(q * v));
+    sim.setPose(die, at + n * (s.sweep_radius - low - delta), q);
+    sim.computeForces();
+    return {sim.contactForce(die), sim.contactTorque(die)};
+  }
+};
+
+}  // namespace
+
+TEST_CASE("mesh walls: a rounded die on a triangulated plane feels the plane's force", "[mesh]") {
+  // Before, each triangle under the die pushed with the patch of its whole face: 2 to 6 times
+  // the plane's force. Face down, on an edge and on a corner, at points across faces, edges
+  // and vertices of the mesh.
+  PlaneRig grid;  // writes grid_plane.obj
+  DieRig mesh("[[wall]]\ntype = \"mesh\"\nfile = \"grid_plane.obj\"\nmaterial = \"m\"\n");
+  DieRig plane(
+      "[[wall]]\ntype = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 0, 1]\n"
+      "material = \"m\"\n");
+  Simulator sm(mesh.b.model), sp(plane.b.model);
+  const Quat turns[] = {Quat::Identity(), about(Vec3::UnitX(), 35), about(Vec3(1, 1, 0), 40)};
+  int bad = 0, n = 0;
+  for (int k = 0; k <= 60; ++k)
+    for (const Quat& q : turns) {
+      const Vec3 at(-0.05 + 0.1 * k / 60, 0.01 * std::sin(0.7 * k), 0);
+      const auto [Fm, Tm] = mesh.press(sm, at, q, Vec3::UnitZ(), 3e-5);
+      const auto [Fp, Tp] = plane.press(sp, at, q, Vec3::UnitZ(), 3e-5);
+      ++n;
+      const bool ok =
+          (Fm - Fp).norm() <= 1e-3 * Fp.norm() && (Tm - Tp).norm() <= 1e-3 * Tp.norm() + 1e-9;
+      if (!ok && bad++ < 5)
+        FAIL_CHECK("at (" << at.x() << ", " << at.y() << "): mesh " << Fm.transpose()
+                          << " N, plane " << Fp.transpose() << " N");
+      if (ok) CHECK(Fp.z() > 0);
+    }
+  CHECK(n == 183);
+  CHECK(bad == 0);
+}
+
+TEST_CASE("mesh walls: a rounded die in a triangulated V feels the two planes", "[mesh]") {
+  // Two flat faces meeting at 100 degrees along the y axis (a valley, each face a grid of
+  // triangles), a die resting in the valley against both, or on one face near the valley:
+  // the force and torque of the two plane walls the faces lie in, within 0.1 %.
+  const double tilt = 40 * kPi / 180;  // each face from the horizontal
+  const Vec3 nl(std::sin(tilt), 0, std::cos(tilt)), nr(-std::sin(tilt), 0, std::cos(tilt));
+  std::ostringstream o;
+  o.precision(17);
+  const int m = 6;
+  const double len = 0.06;
+  for (int j = 0; j <= m; ++j)
+    for (int i = -m; i <= m; ++i) {
+      const double u = len * i / m, y = len * (j - 0.5 * m) / m;
+      o << "v " << u * std::cos(tilt) << " " << y << " " << std::abs(u) * std::sin(tilt) << "\n";
+    }
+  auto at = [&](int i, int j) { return 1 + j * (2 * m + 1) + (i + m); };
+  for (int j = 0; j < m; ++j)
+    for (int i = -m; i < m; ++i)
+      o << "f " << at(i, j) << " " << at(i + 1, j) << " " << at(i + 1, j + 1) << "\nf " << at(i, j)
+        << " " << at(i + 1, j + 1) << " " << at(i, j + 1) << "\n";
+  std::ofstream(scratch("valley.obj")) << o.str();
+  DieRig mesh("[[wall]]\ntype = \"mesh\"\nfile = \"valley.obj\"\nmaterial = \"m\"\n");
+  std::ostringstream walls;
+  walls.precision(17);
+  for (const Vec3& n : {nl, nr})
+    walls << "[[wall]]\ntype = \"plane\"\npoint = [0, 0, 0]\nnormal = [" << n.x() << ", 0, "
+          << n.z() << "]\nmaterial = \"m\"\n";
+  DieRig planes(walls.str());
+  Simulator sm(mesh.b.model), sp(planes.b.model);
+  // The die's pose: found against the planes (lowest along each normal), then pressed.
+  const Shape& s = planes.b.model.shapes[planes.b.model.bodies[planes.die].shape];
+  int bad = 0, count = 0;
+  for (int k = 0; k < 24; ++k) {
+    const Quat q = about(Vec3(std::sin(k), std::cos(2 * k), 0.5), 17.0 * k);
+    // Where its surface touches both planes: solve for x-z of the centre, then press 3e-5 m.
+    double hl = 1e300, hr = 1e300;
+    for (const Vec3& v : s.core.verts())
+      hl = std::min(hl, nl.dot(q * v)), hr = std::min(hr, nr.dot(q * v));
+    const double cl = s.sweep_radius - hl - 3e-5, cr = s.sweep_radius - hr - 3e-5;  // n.x = c
+    const double det = nl.x() * nr.z() - nl.z() * nr.x();
+    Vec3 x((cl * nr.z() - cr * nl.z()) / det, 0.01 * std::sin(3.0 * k),
+           (nl.x() * cr - nr.x() * cl) / det);
+    if (k % 3 == 2) x += 0.02 * Vec3(std::cos(tilt), 0, std::sin(tilt));  // up the right face
+    for (Simulator* sim : {&sm, &sp}) {
+      sim->setPose(sim == &sm ? mesh.die : planes.die, x, q);
+      sim->computeForces();
+    }
+    const Vec3 Fm = sm.contactForce(mesh.die), Fp = sp.contactForce(planes.die);
+    const Vec3 Tm = sm.contactTorque(mesh.die), Tp = sp.contactTorque(planes.die);
+    ++count;
+    const bool ok = Fp.norm() > 0 && (Fm - Fp).norm() <= 1e-3 * Fp.norm() &&
+                    (Tm - Tp).norm() <= 1e-3 * Tp.norm() + 1e-9;
+    if (!ok && bad++ < 5)
+      FAIL_CHECK("pose " << k << ": mesh " << Fm.transpose() << " N, planes " << Fp.transpose()
+                         << " N; torques " << Tm.transpose() << ", " << Tp.transpose());
+  }
+  CHECK(count == 24);
+  CHECK(bad == 0);
 }

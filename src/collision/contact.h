@@ -33,6 +33,8 @@ inline int deepestPoint(const ContactPoint* pts, int n) {
 struct ContactPair {
   int a = 0, b = 0;  // body indices, a < b unless b is a wall
   int first = 0, count = 0;
+  int plane = -1;  // >= 0: b, a mesh triangle, stands for a smooth stretch of its mesh, the
+                   // plane Workspace::mesh_planes[plane] (see collide.cpp, meshPolyhedra)
 };
 
 // A convex core placed in the world: vertices and face planes in world coordinates.

@@ -60,13 +60,14 @@ struct Workspace {
   };
   std::vector<Shortlist> shortlists, next_shortlists;
   std::vector<uint32_t> shortlist_pool, next_shortlist_pool;
-  std::vector<int> reuse_of;                 // per polyhedron pair: its shortlist, or -1
-  std::vector<EdgeShortlist> fresh_lists;    // per polyhedron pair: the one made this step
-  bool skip_separated = true;                // false: every pair gets its manifold (the baseline)
-  std::vector<ContactPair> pairs;            // this step's contacts ...
-  std::vector<ContactPoint> points;          // ... and their points
-  std::vector<PosedPolyhedron> posed_cache;  // (nbody)
-  std::vector<int64_t> posed_stamp;          // (nbody) collide count it was posed at
+  std::vector<int> reuse_of;               // per polyhedron pair: its shortlist, or -1
+  std::vector<EdgeShortlist> fresh_lists;  // per polyhedron pair: the one made this step
+  bool skip_separated = true;              // false: every pair gets its manifold (the baseline)
+  std::vector<ContactPair> pairs;          // this step's contacts ...
+  std::vector<ContactPoint> points;        // ... and their points
+  std::vector<std::pair<Vec3, double>> mesh_planes;  // (outward normal, offset): see ContactPair
+  std::vector<PosedPolyhedron> posed_cache;          // (nbody)
+  std::vector<int64_t> posed_stamp;                  // (nbody) collide count it was posed at
   int64_t collide_count = 0;
   std::vector<Vec3> contact_force;      // (nbody x 3) total contact force of the last step (N)
   std::vector<Vec3> contact_torque;     // (nbody x 3) and its torque about the com (N m)

@@ -311,18 +311,6 @@ void checkFit(const Scene& sc, BuiltScene& b) {
           "' cannot fit between the plates: [hopper] gap = " + fmt("%.4g", sc.hopper.gap) +
           " m, and no orientation tried is thinner than " + fmt("%.4g", thinnest) + " m");
   }
-  // Polyhedra against mesh walls: each triangle is a wall of its own to a polyhedron (the
-  // mesh's topology is used for spheres and discs only), so a die resting across triangles
-  // is held by each: measured, a rounded d6 on a flat mesh of 2 cm triangles, 2 to 6 times
-  // the plane's force.
-  bool polyhedral = false;
-  for (int i : b.particles) polyhedral |= m.shapes[m.bodies[i].shape].type == ShapeType::Polyhedron;
-  if (!m.facets.empty() && polyhedral)
-    b.warnings.push_back(
-        "polyhedral particles and a mesh wall: each triangle acts on a polyhedron as a wall of "
-        "its own, so a die resting across several is pushed by each (a rounded d6 on a flat "
-        "triangulated floor: 2 to 6 times the floor's force); spheres and discs see the mesh "
-        "as one surface. Use plane or box walls for dice where they can stand in");
   checkStages(sc, b);
   checkInside(sc, b);
   checkSizes(sc, b);

@@ -421,6 +421,98 @@ void meshContacts(const Model& model, const State& state, Workspace& ws) {
   ws.points.swap(points);
 }
 
+// Polyhedra against mesh walls. To a die, each triangle is a wall of its own: resting across
+// several triangles of a flat mesh, it was pushed by each with the patch of its whole face (2
+// to 6 times the plane's force). The contacts of a particle with one mesh are grouped by the
+// triangles' planes: triangles within kMeshSmoothDeg of the deepest contact's triangle are one
+// smooth stretch, and two or more of them are replaced by the particle's contacts with the
+// plane of that triangle, as against a plane wall (the patch law too). A die in contact with a
+// single triangle keeps its exact manifold (at an open mesh's rim, the triangle's edges). The
+// plane extends past the stretch: a die across a flat mesh's rim and its interior at once is
+// held as if the mesh went on.
+void meshPolyhedra(const Model& model, const State& state, Workspace& ws) {
+  ws.mesh_planes.clear();
+  if (model.facets.empty()) return;
+  struct Hit {
+    size_t pair;
+    int body, mesh;
+    Vec3 n;  // the triangle's normal, towards the particle
+    double off, depth;
+    int cluster;
+  };
+  std::vector<Hit> hits;
+  for (size_t k = 0; k < ws.pairs.size(); ++k) {
+    const ContactPair& cp = ws.pairs[k];
+    const int f = model.facetOf(cp.b);
+    if (f < 0 || model.shapes[model.bodies[cp.a].shape].type != ShapeType::Polyhedron ||
+        model.bodies[cp.a].mobility != Mobility::Dynamic)
+      continue;
+    const PosedPolyhedron& T = ws.posed(model, state, cp.b);
+    Vec3 n = T.normals[0];
+    if (n.dot(state.x[cp.a] - state.x[cp.b]) < 0) n = -n;
+    const ContactPoint* pts = &ws.points[cp.first];
+    const double depth = pts[deepestPoint(pts, cp.count)].depth;
+    hits.push_back({k, cp.a, model.facets[f].mesh, n, n.dot(state.x[cp.b]), depth, -1});
+  }
+  if (hits.size() < 2) return;
+  std::vector<size_t> order(hits.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  // By particle and mesh, the deepest first (then pair order).
+  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) {
+    const Hit &p = hits[x], &q = hits[y];
+    return std::tie(p.body, p.mesh) < std::tie(q.body, q.mesh) ||
+           (std::tie(p.body, p.mesh) == std::tie(q.body, q.mesh) && p.depth > q.depth);
+  });
+  const double smooth = std::cos(kMeshSmoothDeg * kPi / 180);
+  std::vector<int> seeds;  // per cluster: the hit standing for it
+  for (size_t i = 0; i < order.size(); ++i) {
+    Hit& h = hits[order[i]];
+    for (size_t j = i; j-- > 0 && h.cluster < 0;) {
+      const Hit& g = hits[order[j]];
+      if (g.body != h.body || g.mesh != h.mesh) break;
+      if (seeds[g.cluster] == static_cast<int>(order[j]) && g.n.dot(h.n) >= smooth)
+        h.cluster = g.cluster;
+    }
+    if (h.cluster < 0) {
+      h.cluster = static_cast<int>(seeds.size());
+      seeds.push_back(static_cast<int>(order[i]));
+    }
+  }
+  std::vector<int> size(seeds.size(), 0);
+  for (const Hit& h : hits) ++size[h.cluster];
+  std::vector<int> replaced(ws.pairs.size(), -2);  // -2 keep; -1 drop; >= 0 cluster to emit
+  bool any = false;
+  for (const Hit& h : hits)
+    if (size[h.cluster] >= 2) {
+      replaced[h.pair] = seeds[h.cluster] == static_cast<int>(&h - hits.data()) ? h.cluster : -1;
+      any = true;
+    }
+  if (!any) return;
+  std::vector<ContactPair> pairs;
+  std::vector<ContactPoint> points;
+  const double reach = model.cohesionReach();
+  for (size_t k = 0; k < ws.pairs.size(); ++k) {
+    ContactPair cp = ws.pairs[k];
+    const int first = static_cast<int>(points.size());
+    if (replaced[k] == -1) continue;
+    if (replaced[k] >= 0) {
+      const Hit& h = hits[seeds[replaced[k]]];
+      const int count = planeContacts(ws.posed(model, state, cp.a), h.n, h.off, reach, points);
+      if (count > 0) {
+        ws.mesh_planes.emplace_back(h.n, h.off);
+        pairs.push_back({cp.a, cp.b, first, count, static_cast<int>(ws.mesh_planes.size()) - 1});
+        continue;
+      }
+    }
+    points.insert(points.end(), ws.points.begin() + cp.first,
+                  ws.points.begin() + cp.first + cp.count);
+    cp.first = first;
+    pairs.push_back(cp);
+  }
+  ws.pairs.swap(pairs);
+  ws.points.swap(points);
+}
+
 // Exact manifolds of the polyhedron pairs not skipped, in parallel blocks (core/parallel.h):
 // each block appends to its own lists, joined afterwards in pair order. Keeps a direction
 // for every close pair (GJK's, or the deepest point's normal when in contact), so a pair
@@ -534,6 +626,7 @@ void collide(const Model& model, State& state, Workspace& ws, Profile* profile) 
   {
     StageTimer t(profile, Stage::Manifold);
     manifold(model, state, ws);
+    meshPolyhedra(model, state, ws);
   }
   CollideCounts& c = ws.counts;
   ++c.steps;

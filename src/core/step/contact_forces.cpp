@@ -67,11 +67,14 @@ void pairForces(const Model& model, State& state, Workspace& ws, const ContactPa
   Patch patch;
   double lam = 0;
   if (opt.patch_law == PatchLaw::Area && sa.type == ShapeType::Polyhedron && n >= 3) {
-    const bool plane = sb.type == ShapeType::Plane;
+    const bool plane = sb.type == ShapeType::Plane || cp.plane >= 0;
     if (plane || sb.type == ShapeType::Polyhedron) {
       Vec3 m = Vec3::Zero();
       double off = 0;
-      if (plane) {
+      if (cp.plane >= 0) {  // a smooth stretch of a mesh wall, as its plane
+        m = ws.mesh_planes[cp.plane].first;
+        off = ws.mesh_planes[cp.plane].second;
+      } else if (plane) {
         m = state.q[b] * Vec3::UnitZ();
         off = m.dot(state.x[b]);
       }
