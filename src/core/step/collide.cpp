@@ -426,10 +426,11 @@ void meshContacts(const Model& model, const State& state, Workspace& ws) {
 // to 6 times the plane's force). The contacts of a particle with one mesh are grouped by the
 // triangles' planes: triangles within kMeshSmoothDeg of the deepest contact's triangle are one
 // smooth stretch, and two or more of them are replaced by the particle's contacts with the
-// plane of that triangle, as against a plane wall (the patch law too). A die in contact with a
-// single triangle keeps its exact manifold (at an open mesh's rim, the triangle's edges). The
-// plane extends past the stretch: a die across a flat mesh's rim and its interior at once is
-// held as if the mesh went on.
+// plane of that triangle, as against a plane wall (the patch law too). Only contacts through a
+// triangle's face count (the deepest point pushing along its normal); a die in contact with a
+// single triangle, or on edges, keeps its exact manifold. The plane extends past the
+// stretch: a die across a flat mesh's rim and its interior at once is held as if the mesh
+// went on.
 void meshPolyhedra(const Model& model, const State& state, Workspace& ws) {
   ws.mesh_planes.clear();
   if (model.facets.empty()) return;
@@ -438,6 +439,7 @@ void meshPolyhedra(const Model& model, const State& state, Workspace& ws) {
     int body, mesh;
     Vec3 n;  // the triangle's normal, towards the particle
     double off, depth;
+    bool face;  // through the face: it may stand for a stretch
     int cluster;
   };
   std::vector<Hit> hits;
@@ -447,12 +449,16 @@ void meshPolyhedra(const Model& model, const State& state, Workspace& ws) {
     if (f < 0 || model.shapes[model.bodies[cp.a].shape].type != ShapeType::Polyhedron ||
         model.bodies[cp.a].mobility != Mobility::Dynamic)
       continue;
+    // Oriented by the push on the particle; a contact through the face (its deepest point
+    // pushing along the face's normal, within kMeshSmoothDeg) may stand for a stretch, one on
+    // edges only (a die on a convex edge or rim, at a slant) may only join one.
     const PosedPolyhedron& T = ws.posed(model, state, cp.b);
-    Vec3 n = T.normals[0];
-    if (n.dot(state.x[cp.a] - state.x[cp.b]) < 0) n = -n;
     const ContactPoint* pts = &ws.points[cp.first];
-    const double depth = pts[deepestPoint(pts, cp.count)].depth;
-    hits.push_back({k, cp.a, model.facets[f].mesh, n, n.dot(state.x[cp.b]), depth, -1});
+    const ContactPoint& deep = pts[deepestPoint(pts, cp.count)];
+    const double along = -deep.normal.dot(T.normals[0]);
+    const Vec3 n = along >= 0 ? T.normals[0] : Vec3(-T.normals[0]);
+    const bool face = std::abs(along) >= std::cos(kMeshSmoothDeg * kPi / 180);
+    hits.push_back({k, cp.a, model.facets[f].mesh, n, n.dot(state.x[cp.b]), deep.depth, face, -1});
   }
   if (hits.size() < 2) return;
   std::vector<size_t> order(hits.size());
@@ -465,15 +471,36 @@ void meshPolyhedra(const Model& model, const State& state, Workspace& ws) {
   });
   const double smooth = std::cos(kMeshSmoothDeg * kPi / 180);
   std::vector<int> seeds;  // per cluster: the hit standing for it
+  // Seeds: contacts through a face, deepest first; each other contact joins the first seed
+  // whose triangle lies within kMeshSmoothDeg of its own (either side), or stays alone.
   for (size_t i = 0; i < order.size(); ++i) {
     Hit& h = hits[order[i]];
+    if (!h.face) continue;
     for (size_t j = i; j-- > 0 && h.cluster < 0;) {
       const Hit& g = hits[order[j]];
       if (g.body != h.body || g.mesh != h.mesh) break;
-      if (seeds[g.cluster] == static_cast<int>(order[j]) && g.n.dot(h.n) >= smooth)
+      if (g.cluster >= 0 && seeds[g.cluster] == static_cast<int>(order[j]) &&
+          g.n.dot(h.n) >= smooth)
         h.cluster = g.cluster;
     }
     if (h.cluster < 0) {
+      h.cluster = static_cast<int>(seeds.size());
+      seeds.push_back(static_cast<int>(order[i]));
+    }
+  }
+  for (size_t i = 0, g0 = 0; i < order.size(); ++i) {
+    Hit& h = hits[order[i]];
+    if (i > 0 && (hits[order[i - 1]].body != h.body || hits[order[i - 1]].mesh != h.mesh))
+      g0 = i;  // the first of this particle's contacts with this mesh
+    if (h.cluster >= 0) continue;
+    for (size_t j = g0; j < order.size() && h.cluster < 0; ++j) {
+      const Hit& g = hits[order[j]];
+      if (g.body != h.body || g.mesh != h.mesh) break;
+      if (g.cluster >= 0 && seeds[g.cluster] == static_cast<int>(order[j]) &&
+          std::abs(g.n.dot(h.n)) >= smooth)
+        h.cluster = g.cluster;
+    }
+    if (h.cluster < 0) {  // alone: its exact manifold
       h.cluster = static_cast<int>(seeds.size());
       seeds.push_back(static_cast<int>(order[i]));
     }
