@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "run/discharge_counter.h"
 #include "run/runner.h"
 
 using namespace facet;
@@ -125,4 +126,50 @@ TEST_CASE("sliding gate: a particle resting on it drops when the gate's edge pas
   // radius: well after 0.18 s, well before an instant opening would have it (0.1 + 0.03 s).
   CHECK(r.first_through > 0.08);
   CHECK(r.first_through < 0.08 + 0.06);
+}
+
+TEST_CASE("an arch bridges the orifice from edge to edge; a sphere perched on its edge does not",
+          "[discharge]") {
+  // The tiny hopper with a flat bottom and a 4 cm orifice, 20 spheres of 1 cm; no particle
+  // leaves for longer than blocked_after. Five spheres in a row across the opening (each
+  // touching the next) block it; one sphere perched over an edge, its centre 2 mm inside
+  // the opening, and the rest beside it is a flow that stopped, not an arch.
+  const Scene sc = loadScene(std::string(FACET_SOURCE_DIR) + "/tests/data/ensemble_hopper.toml",
+                             {"hopper.half_angle=90", "hopper.orifice=0.04"});
+  BuiltScene b;
+  buildScene(sc, b);
+  auto verdict = [&](const std::vector<Vec3>& at) {
+    std::vector<Vec3> x(b.model.bodies.size(), Vec3(0, 0, -1e4));
+    for (size_t k = 0; k < b.particles.size(); ++k)
+      x[b.particles[k]] = k < at.size() ? at[k] : Vec3(0.03 + 0.0005 * k, 0, 0.005 + 0.01 * k);
+    DischargeCounter c(sc, b, 0, 0);
+    auto active = [](int) { return true; };
+    auto remove = [](int) {};
+    c.update(0, x, active, remove);
+    return c.update(sc.discharge.blocked_after + 0.01, x, active, remove);
+  };
+  using V = DischargeCounter::Verdict;
+  CHECK(verdict({{-0.02, 0, 0.005},
+                 {-0.01, 0, 0.006},
+                 {0, 0, 0.007},
+                 {0.01, 0, 0.006},
+                 {0.02, 0, 0.005}}) == V::Blocked);
+  CHECK(verdict({{-0.018, 0, 0.004}}) == V::Stopped);
+  // A gap in the chain (the middle sphere missing) bridges nothing either.
+  CHECK(verdict({{-0.02, 0, 0.005}, {-0.01, 0, 0.006}, {0.01, 0, 0.006}, {0.02, 0, 0.005}}) ==
+        V::Stopped);
+  // One sphere larger than the opening over it (a 1 cm sphere on a 0.8 cm orifice) blocks.
+  const Scene narrow = loadScene(std::string(FACET_SOURCE_DIR) + "/tests/data/ensemble_hopper.toml",
+                                 {"hopper.half_angle=90", "hopper.orifice=0.008"});
+  BuiltScene nb;
+  buildScene(narrow, nb);
+  std::vector<Vec3> x(nb.model.bodies.size(), Vec3(0, 0, -1e4));
+  for (size_t k = 0; k < nb.particles.size(); ++k)
+    x[nb.particles[k]] = k == 0 ? Vec3(0.001, 0, 0.003) : Vec3(0.03, 0, 0.005 + 0.01 * k);
+  DischargeCounter c(narrow, nb, 0, 0);
+  c.update(
+      0, x, [](int) { return true; }, [](int) {});
+  CHECK(c.update(
+            narrow.discharge.blocked_after + 0.01, x, [](int) { return true; }, [](int) {}) ==
+        V::Blocked);
 }

@@ -61,12 +61,25 @@ DischargeCounter::Verdict DischargeCounter::update(double t, const std::vector<V
   }
   if (remaining_ == 0) return Verdict::Empty;
   if (t - last_out_ < scene_.discharge.blocked_after) return Verdict::Flowing;
-  // Blocked (an arch: particles rest over the opening), or the flow has ended with the rest
-  // in dead zones beside it (a flat-bottomed hopper).
+  // Blocked (an arch: particles resting over the opening bridge it from edge to edge), or the
+  // flow has ended with the rest in dead zones beside it (a flat-bottomed hopper), perhaps
+  // with a particle or two perched over an edge of the opening, which bridge nothing. Each
+  // particle at the opening covers its centre's x +- its bounding radius; an arch is a chain
+  // of touching particles, whose covers join, from one edge to the other.
+  const double half = 0.5 * scene_.hopper.orifice;
+  std::vector<std::pair<double, double>> covers;
   over_ = 0;
-  for (int i : built_.particles)
-    if (active(i) && std::abs(x[i].x()) < 0.5 * scene_.hopper.orifice) ++over_;
-  return over_ > 0 ? Verdict::Blocked : Verdict::Stopped;
+  for (int i : built_.particles) {
+    if (!active(i) || x[i].z() < 0) continue;
+    const double r = built_.model.shapes[built_.model.bodies[i].shape].bounding_radius;
+    if (std::abs(x[i].x()) < half) ++over_;
+    if (std::abs(x[i].x()) < half + r) covers.emplace_back(x[i].x() - r, x[i].x() + r);
+  }
+  std::sort(covers.begin(), covers.end());
+  double reach = -half;  // the opening is bridged from its left edge up to here
+  for (const auto& [lo, hi] : covers)
+    if (lo <= reach) reach = std::max(reach, hi);
+  return over_ > 0 && reach >= half ? Verdict::Blocked : Verdict::Stopped;
 }
 
 std::vector<CurvePoint> DischargeCounter::curve() const {

@@ -487,7 +487,10 @@ class Runner {
           r_.outcome = Outcome::Stopped;
           r_.message = "the flow ended " + fmt("%.4g", r_.blocked_at) + " s after opening; " +
                        std::to_string(count.remaining()) +
-                       " particles rest beside the orifice (dead zones), none over it";
+                       " particles rest beside the orifice (dead zones), " +
+                       (count.overOrifice() > 0 ? std::to_string(count.overOrifice()) +
+                                                      " perched over its edge without bridging it"
+                                                : std::string("none over it"));
         }
         break;
       }
