@@ -298,7 +298,7 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
 // with both faces, each at nearly the full overlap: twice the smooth surface's force. Of
 // contacts whose normals are within kMeshSmoothDeg of each other, the deepest is kept: the
 // mesh is taken as a smooth surface there, as its drawing meant (a real corner's faces meet
-// at far more than that). Polyhedra against mesh walls keep every contact (not handled here).
+// at far more than that). Polyhedra against mesh walls: meshPolyhedra, below.
 constexpr double kMeshSmoothDeg = 10;
 void meshContacts(const Model& model, const State& state, Workspace& ws) {
   if (model.facets.empty()) return;
