@@ -557,9 +557,9 @@ def clogging(spec, name, out, seeds, results, spec_dir):
     ax.set_title(f"{particles}: complete discharges against the orifice", fontsize=10)
     ax.legend(fontsize=8, loc="lower right")
     fig.text(0.01, 0.01, "bars: 95 % Wilson intervals; dashed: logistic fit (maximum "
-             "likelihood; where no orifice has both outcomes, its steepness is a weak prior's); "
-             "points of one orifice spread apart to be seen", fontsize=7)
-    fig.tight_layout(rect=(0, 0.04, 1, 1))
+             "likelihood; where no orifice has both outcomes,\nits steepness is a weak "
+             "prior's); the points of one orifice are spread apart to be seen", fontsize=7)
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     chart = os.path.join(out, f"{name}.png")
     fig.savefig(chart)
     print(f"wrote {', '.join(targets)} (and *_fit.csv) and {chart}", file=sys.stderr)
