@@ -180,7 +180,7 @@ if(FACET_BUILD_TESTS)
                    $<TARGET_FILE:facet> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-scratch)
 
   # The ensemble runner: local, under mpirun -np 2 and in shards, the same merged results
-  # (tests/ensemble.sh; about 30 s).
+  # (tests/ensemble.sh; about 25 s, 110 s under the sanitizers).
   add_test(NAME ensemble_local_mpi_shards
            COMMAND bash ${CMAKE_SOURCE_DIR}/tests/ensemble.sh $<TARGET_FILE:facet>
                    ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-scratch)
