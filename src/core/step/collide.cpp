@@ -283,6 +283,16 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
            });
 }
 
+// Appends pair cp of ws (its points too, renumbered) to the lists that replace ws's.
+void copyPair(const Workspace& ws, ContactPair cp, std::vector<ContactPair>& pairs,
+              std::vector<ContactPoint>& points) {
+  const int first = static_cast<int>(points.size());
+  points.insert(points.end(), ws.points.begin() + cp.first,
+                ws.points.begin() + cp.first + cp.count);
+  cp.first = first;
+  pairs.push_back(cp);
+}
+
 // Spheres (and discs) against mesh walls. Each triangle is a body of its own, so a sphere on
 // an edge or a vertex that triangles share touches each of them at the same point, and a
 // sphere over one triangle near its edge also touches the neighbour's edge, at a slant: forces
@@ -408,15 +418,8 @@ void meshContacts(const Model& model, const State& state, Workspace& ws) {
   if (!any) return;
   std::vector<ContactPair> pairs;
   std::vector<ContactPoint> points;
-  for (size_t k = 0; k < ws.pairs.size(); ++k) {
-    if (drop[k]) continue;
-    ContactPair cp = ws.pairs[k];
-    const int first = static_cast<int>(points.size());
-    points.insert(points.end(), ws.points.begin() + cp.first,
-                  ws.points.begin() + cp.first + cp.count);
-    cp.first = first;
-    pairs.push_back(cp);
-  }
+  for (size_t k = 0; k < ws.pairs.size(); ++k)
+    if (!drop[k]) copyPair(ws, ws.pairs[k], pairs, points);
   ws.pairs.swap(pairs);
   ws.points.swap(points);
 }
@@ -519,11 +522,11 @@ void meshPolyhedra(const Model& model, const State& state, Workspace& ws) {
   std::vector<ContactPoint> points;
   const double reach = model.cohesionReach();
   for (size_t k = 0; k < ws.pairs.size(); ++k) {
-    ContactPair cp = ws.pairs[k];
-    const int first = static_cast<int>(points.size());
+    const ContactPair& cp = ws.pairs[k];
     if (replaced[k] == -1) continue;
     if (replaced[k] >= 0) {
       const Hit& h = hits[seeds[replaced[k]]];
+      const int first = static_cast<int>(points.size());
       const int count = planeContacts(ws.posed(model, state, cp.a), h.n, h.off, reach, points);
       if (count > 0) {
         ws.mesh_planes.emplace_back(h.n, h.off);
@@ -531,10 +534,7 @@ void meshPolyhedra(const Model& model, const State& state, Workspace& ws) {
         continue;
       }
     }
-    points.insert(points.end(), ws.points.begin() + cp.first,
-                  ws.points.begin() + cp.first + cp.count);
-    cp.first = first;
-    pairs.push_back(cp);
+    copyPair(ws, cp, pairs, points);
   }
   ws.pairs.swap(pairs);
   ws.points.swap(points);
