@@ -74,6 +74,7 @@ add_library(facet_core STATIC
   src/contact/materials.cpp
   src/contact/laws.cpp
   src/contact/restitution.cpp
+  src/contact/twist.cpp
   src/contact/volume_law.cpp
   src/core/model.cpp
   src/core/state.cpp

@@ -49,9 +49,11 @@ TEST_CASE("a polyhedron's critical step uses its contacts far from the centre of
   const double meff = 1 / (1 / b.mass + rho * rho / b.inertia.minCoeff());
   CHECK(meff < 0.3 * b.mass);  // a tetrahedron's corner is much lighter than its mass
   const double zeta = m.pairs().get(0, 0).zeta;
-  // The stiffest pair is d4 on d4: up to 3 + 3 - 1 corners, each body loaded at its corner.
-  const double expect =
-      2 / std::sqrt(5 * 5e4 * 2 / meff + 5e4 * 2 / meff) * (std::sqrt(1 + zeta * zeta) - zeta);
+  // The stiffest pair is d4 on d4: up to 3 + 3 - 1 corners, each body loaded at its corner,
+  // and the patch's twisting spring kt <r^2> with <r^2> at most rho^2 on both inertias.
+  const double twist = 5e4 * rho * rho * 2 / b.inertia.minCoeff();
+  const double expect = 2 / std::sqrt(5 * 5e4 * 2 / meff + 5e4 * 2 / meff + twist) *
+                        (std::sqrt(1 + zeta * zeta) - zeta);
   CHECK(std::abs(m.stability().dt_critical - expect) < 1e-9 * expect);
 }
 

@@ -78,7 +78,9 @@ TEST_CASE("a block on an incline sticks below tan(theta) = mu and slides at g(si
       const double x1 = sim.state().x[0].x(), v1 = sim.state().v[0].x();
       sim.run(0.2);
       const double x2 = sim.state().x[0].x(), v2 = sim.state().v[0].x();
-      INFO((mode == FrictionMode::PerPoint ? "per point" : "per pair")
+      INFO((mode == FrictionMode::PerPoint  ? "per point"
+            : mode == FrictionMode::PerPair ? "per pair"
+                                            : "per pair, deepest point")
            << ", " << deg << " deg: x moved " << x2 - x1 << " m, a " << (v2 - v1) / 0.2);
       if (std::tan(th) < mu) {
         CHECK(std::abs(x2 - x1) < 1e-6);

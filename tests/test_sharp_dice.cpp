@@ -194,9 +194,15 @@ TEST_CASE("sharp dice: the stability limit counts the volume law's growing stiff
   lin.addParticle(s, lin.addMaterial(seedDiceMaterial(DieKind::D6)));
   lin.options.sharp_law = SharpLaw::Points;
   lin.finalize();
-  // Both with the tangential spring kt = kn on the same effective mass.
+  // Both with the tangential spring kt = kn on the same effective mass m* (each die loaded at
+  // its bounding radius rho) and the twisting spring kt rho^2 (2 / I_min): in units of kn / m*,
+  // t = 2 rho^2 m* / I_min.
+  const Body& die = sharp.m.bodies[sharp.die];
+  const double rho = sharp.m.shapes[sharp.shape].bounding_radius, imin = die.inertia.minCoeff();
+  const double meff = 1 / (2 * (1 / die.mass + rho * rho / imin));
+  const double t = 2 * rho * rho * meff / imin;
   INFO(lin.stability().limiting << "\n" << sharp.m.stability().limiting);
   CHECK(sharp.m.stability().dt_critical / lin.stability().dt_critical ==
-        Approx(std::sqrt((7.0 + 1) / (9.0 + 1))).epsilon(1e-9));
+        Approx(std::sqrt((7.0 + 1 + t) / (9.0 + 1 + t))).epsilon(1e-9));
   CHECK(sharp.m.stability().limiting.find("volume law") != std::string::npos);
 }

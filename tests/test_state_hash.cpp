@@ -53,7 +53,7 @@ TEST_CASE("pinned state hash: the main job's first 0.3 s", "[hash]") {
   std::printf("demo hash after 0.3 s: 0x%016llx (%ld dice in)\n",
               static_cast<unsigned long long>(h), active);
   CHECK(active > 100);  // 400 dice/s poured: most of the 161 are in
-  CHECK(h == 0x6cc3eead0d446c68ull);
+  CHECK(h == 0xc3f933596d568ce7ull);
 }
 
 TEST_CASE("pinned state hash: the dice heap of facet bench heap", "[hash]") {
@@ -67,7 +67,7 @@ TEST_CASE("pinned state hash: the dice heap of facet bench heap", "[hash]") {
   std::printf("heap hash after 15000 steps: 0x%016llx, %zu contact points\n",
               static_cast<unsigned long long>(h), sim.contactPoints().size());
   CHECK(sim.contactPoints().size() > 100);
-  CHECK(h == 0x8728423dce29936eull);
+  CHECK(h == 0x066a10feba76bd57ull);
 }
 
 TEST_CASE("pinned state hash: a 2D hopper of cohesive discs and pentagons", "[hash]") {

@@ -24,10 +24,14 @@ NormalForce normalForce(const PairParams& p, double d, double drate, double m_ef
   return f;
 }
 
+double tangentialStiffness(const PairParams& p, double depth, double r_eff) {
+  if (p.law == NormalLaw::Hertz) return 8 * p.G_eff * std::sqrt(r_eff * std::max(depth, 0.0));
+  return p.kt;
+}
+
 Vec3 tangentialForce(const PairParams& p, double f_rep, const Vec3& n, const Vec3& vt, double dt,
                      double m_eff, double depth, double r_eff, Vec3& spring) {
-  double kt = p.kt;
-  if (p.law == NormalLaw::Hertz) kt = 8 * p.G_eff * std::sqrt(r_eff * std::max(depth, 0.0));
+  const double kt = tangentialStiffness(p, depth, r_eff);
   rotateIntoPlane(spring, n);
   spring += vt * dt;
   if (kt <= 0) {

@@ -42,6 +42,9 @@ inline double onsetDampingScale(double depth, double depth_rate, double dt) {
   return 0.5 + (f < 1 ? f : 1.0);
 }
 
+// The tangential stiffness (N/m): kt of the pair (linear), Mindlin's 8 G* sqrt(R* d) (Hertz).
+double tangentialStiffness(const PairParams& p, double depth, double r_eff);
+
 // Tangential force on body b (N); updates `spring` (m). n from a to b; vt = tangential
 // velocity of b relative to a at the contact (m/s).
 Vec3 tangentialForce(const PairParams& p, double f_rep, const Vec3& n, const Vec3& vt, double dt,

@@ -147,8 +147,18 @@ void Model::finalize(double impact_speed) {
         // A face-face contact (the volume law's kn d: the study's spring).
         contact = linearContactTime(p.zeta, p.kn, mstar);
       }
+      // A polyhedron's patch adds the twisting spring kt <r^2> (contact/twist.h), <r^2> at
+      // most the smaller bounding radius squared, on the two moments of inertia.
+      double twist = 0;
+      if (si.type == ShapeType::Polyhedron && (j->wall || sj.type == ShapeType::Polyhedron)) {
+        const double r =
+            j->wall ? si.bounding_radius : std::min(si.bounding_radius, sj.bounding_radius);
+        twist =
+            kt * r * r *
+            (1.0 / firstBody(*i)->inertia.minCoeff() + (bj ? 1.0 / bj->inertia.minCoeff() : 0.0));
+      }
       // Upper bound of the pair's highest frequency: lambda_max(M^-1 K) <= sum of the parts.
-      const double w2 = wrench_points * kn * inv_n + kt * inv_t;
+      const double w2 = wrench_points * kn * inv_n + kt * inv_t + twist;
       const double zeta = p.law == NormalLaw::Linear ? p.zeta : 0.0;
       const double dt_pair = 2.0 / std::sqrt(w2) * (std::sqrt(1 + zeta * zeta) - zeta);
       if (dt_pair < dtc) {
@@ -157,7 +167,9 @@ void Model::finalize(double impact_speed) {
             << (j->wall ? "wall " : "") << sj.name << " ('" << materials[j->material].name
             << "'): kn = " << kn << " N/m" << volume_note << " at up to " << wrench_points
             << " points, kt = " << kt << " N/m, effective masses " << 1.0 / inv_n
-            << " kg (normal) and " << 1.0 / inv_t << " kg (tangential), damping ratio " << zeta;
+            << " kg (normal) and " << 1.0 / inv_t << " kg (tangential)";
+        if (twist > 0) why << ", twisting kt r^2 (1/I_a + 1/I_b) = " << twist << " 1/s^2";
+        why << ", damping ratio " << zeta;
         dtc = dt_pair;
         stability_.limiting = why.str();
       }

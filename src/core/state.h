@@ -14,7 +14,8 @@ namespace facet {
 // Springs carried from step to step for one contact (keyed by pair and feature).
 struct SpringHistory {
   Vec3 tangential = Vec3::Zero();  // tangential spring elongation (m), in the tangent plane
-  Vec3 rolling = Vec3::Zero();     // rolling spring angle (rad), spheres only
+  Vec3 rolling = Vec3::Zero();     // angular spring (rad): rolling, in the tangent plane
+                                   // (spheres); twisting, along the normal (polyhedra)
   int64_t last_step = -1;          // step at which the contact last existed
 };
 

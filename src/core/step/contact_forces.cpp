@@ -8,6 +8,7 @@
 
 #include "collision/patch.h"
 #include "contact/laws.h"
+#include "contact/twist.h"
 #include "contact/volume_law.h"
 #include "core/bodies.h"
 #include "core/step/stages.h"
@@ -34,6 +35,19 @@ void predictVelocities(const Model& model, const State& state, Workspace& ws) {
     ws.v_pred[i] = state.v[i] + f * (0.5 * dt / bd.mass);
     ws.w_pred[i] = angularVelocity(model, state, i, state.L[i] + t * (0.5 * dt));
   }
+}
+
+// The pair's effective moment of inertia about the axis n (unit, world): 1 / (n . I_a^-1 n +
+// n . I_b^-1 n) over its dynamic bodies (kg m^2).
+double inertiaAbout(const Model& model, const State& state, int a, int b, const Vec3& n) {
+  double inv = 0;
+  for (int i : {a, b}) {
+    const Body& bd = model.bodies[i];
+    if (bd.mobility != Mobility::Dynamic) continue;
+    const Vec3 nb = state.q[i].conjugate() * n;
+    inv += nb.cwiseProduct(nb).cwiseQuotient(bd.inertia).sum();
+  }
+  return inv > 0 ? 1.0 / inv : 0.0;
 }
 
 // Sharp polyhedra under the volume law: the elastic wrench of the overlap's energy on each
@@ -88,11 +102,18 @@ void volumePairForces(const Model& model, State& state, Workspace& ws, const Con
   const Vec3 Tr = -2 * p.zeta * std::sqrt(i_eff * k_rock) * w_rock;
   ws.contact_torque[b] += Tr, ws.contact_torque[a] -= Tr;
   const Vec3 vt = vrel - n * n.dot(vrel);
-  const Vec3 Ft =
-      tangentialForce(p, elastic + damping, n, vt, dt, m_eff, depth, 0.0, hist.tangential);
+  // Sliding and twisting friction under one limit, the overlap's section taken as a disc
+  // (contact/twist.h).
+  const PatchMoments pm = model.options.two_d ? PatchMoments{} : discMoments(w.area);
+  const PatchFriction pf =
+      patchFriction(p, p.kt, elastic + damping, n, vt, wrel.dot(n), dt, m_eff,
+                    inertiaAbout(model, state, a, b, n), pm, hist.tangential, hist.rolling);
+  const Vec3& Ft = pf.force;
   tangential = Ft.norm();
   ws.contact_force[b] += Ft, ws.contact_torque[b] += (at - state.x[b]).cross(Ft);
   ws.contact_force[a] -= Ft, ws.contact_torque[a] -= (at - state.x[a]).cross(Ft);
+  ws.contact_torque[b] += pf.torque * n;
+  ws.contact_torque[a] -= pf.torque * n;
 }
 
 void pairForces(const Model& model, State& state, Workspace& ws, const ContactPair& cp,
@@ -151,15 +172,17 @@ void pairForces(const Model& model, State& state, Workspace& ws, const ContactPa
   auto [hist_it, onset] = state.history.try_emplace(historyKey(a, b, 0));
   SpringHistory& pair_hist = hist_it->second;  // references survive rehashing, iterators do not
   pair_hist.last_step = state.step;
-  if (lam < 1) {
-    for (int k = 0; k < n; ++k) {
-      const ContactPoint& c = pts[k];
-      const Vec3 vrel = pointVelocity(b, c.point) - pointVelocity(a, c.point);
-      const double rate = -vrel.dot(c.normal);
-      const NormalForce nf = normalForce(p, c.depth, rate, m_eff, r_eff, 1.0,
-                                         onset ? onsetDampingScale(c.depth, rate, dt) : 1.0);
-      rep[k] = nf.repulsive;
-      f_rep_points += nf.repulsive;
+  // The points' own forces, applied with weight 1 - lam; under the full patch law (lam = 1)
+  // still computed, as the shares of the per-point springs.
+  for (int k = 0; k < n; ++k) {
+    const ContactPoint& c = pts[k];
+    const Vec3 vrel = pointVelocity(b, c.point) - pointVelocity(a, c.point);
+    const double rate = -vrel.dot(c.normal);
+    const NormalForce nf = normalForce(p, c.depth, rate, m_eff, r_eff, 1.0,
+                                       onset ? onsetDampingScale(c.depth, rate, dt) : 1.0);
+    rep[k] = nf.repulsive;
+    f_rep_points += nf.repulsive;
+    if (lam < 1) {
       const Vec3 F = c.normal * ((1 - lam) * nf.net());
       normal_sum += (1 - lam) * nf.net();
       apply(b, F, c.point);
@@ -199,22 +222,51 @@ void pairForces(const Model& model, State& state, Workspace& ws, const ContactPa
   // velocity of a different corner each time, ratchets: a cube on a 10 degree incline
   // (mu = 0.28) creeps at 0.08 m/s^2. PerPair uses the centre of the normal forces instead,
   // which moves continuously.
-  Vec3 at = pts[deep].point;
+  // The centre of the normal forces (blended with the patch's), where PerPair's spring acts
+  // and about which a patch twists.
+  Vec3 centre = pts[deep].point;
   Vec3 nn = pts[deep].normal;
-  if (opt.friction_mode == FrictionMode::PerPair && n > 1 && f_rep_points > 0) {
+  if (opt.friction_mode != FrictionMode::PerPairDeepest && n > 1 && f_rep_points > 0) {
     Vec3 c = Vec3::Zero(), nsum = Vec3::Zero();
     for (int k = 0; k < n; ++k) c += rep[k] * pts[k].point, nsum += rep[k] * pts[k].normal;
-    at = c / f_rep_points;
+    centre = c / f_rep_points;
     nn = nsum.normalized();
   }
+  Vec3 at = opt.friction_mode == FrictionMode::PerPairDeepest ? pts[deep].point : centre;
   if (lam > 0) {
+    centre = lam * patch.center + (1 - lam) * centre;
     at = lam * patch.center + (1 - lam) * at;
     nn = (lam * patch.normal + (1 - lam) * nn).normalized();
   }
   const Vec3 vrel = pointVelocity(b, at) - pointVelocity(a, at);
   const Vec3 vt = vrel - nn * nn.dot(vrel);
-  const Vec3 Ft = tangentialForce(p, f_rep_total, nn, vt, dt, m_eff, pts[deep].depth, r_eff,
-                                  pair_hist.tangential);
+  const double kt = tangentialStiffness(p, pts[deep].depth, r_eff);
+  const bool twists = sa.type == ShapeType::Polyhedron && n >= 2 && !opt.two_d;
+  Vec3 Ft;
+  if (twists && opt.friction_mode == FrictionMode::PerPair) {
+    // A patch: sliding and twisting friction under one limit (contact/twist.h).
+    const PatchFriction pf =
+        patchFriction(p, kt, f_rep_total, nn, vt, (ws.w_pred[b] - ws.w_pred[a]).dot(nn), dt, m_eff,
+                      inertiaAbout(model, state, a, b, nn), patchMoments(pts, n, centre, nn),
+                      pair_hist.tangential, pair_hist.rolling);
+    Ft = pf.force;
+    ws.contact_torque[b] += pf.torque * nn;
+    ws.contact_torque[a] -= pf.torque * nn;
+  } else {
+    Ft = tangentialForce(p, f_rep_total, nn, vt, dt, m_eff, pts[deep].depth, r_eff,
+                         pair_hist.tangential);
+    if (twists) {
+      // The seed's spring at the deepest point keeps its own limit, as the study had it; the
+      // twist, which it lacked, gets its own (a sliding spring of zero load).
+      Vec3 none = Vec3::Zero();
+      const PatchFriction pf =
+          patchFriction(p, kt, f_rep_total, nn, Vec3::Zero(), (ws.w_pred[b] - ws.w_pred[a]).dot(nn),
+                        dt, m_eff, inertiaAbout(model, state, a, b, nn),
+                        patchMoments(pts, n, centre, nn), none, pair_hist.rolling);
+      ws.contact_torque[b] += pf.torque * nn;
+      ws.contact_torque[a] -= pf.torque * nn;
+    }
+  }
   tangential = Ft.norm();
   apply(b, Ft, at);
   apply(a, -Ft, at);
