@@ -90,6 +90,10 @@ TEST_CASE("bad input: particles or a fill region outside the container are error
       Contains("outside the plates"));
   CHECK_THAT(check(kDemo, {"fill.region_min=[-0.02, 0, -0.1]", "fill.region_max=[0.02, 0, 0.1]"}),
              Contains("below the orifice"));
+  CHECK_THAT(check(kDemo, {"fill.region=\"silo\"", "fill.region_min=[-0.1, -0.005, 0.3]",
+                           "fill.region_max=[0.1, 0.005, 0.4]"}),
+             Contains("[fill] region") && Contains("not both"));
+  CHECK_THAT(check(kDrop, {"fill.region=\"silo\""}), Contains("needs a [hopper]"));
   // Poured from above the top within the width: they fall in.
   CHECK(check(kDemo, {"fill.region_min=[-0.1, -0.005, 0.62]", "fill.region_max=[0.1, 0.005, 0.7]"})
             .find("region") == std::string::npos);

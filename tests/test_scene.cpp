@@ -11,6 +11,7 @@
 #include "bench/bullet_dynamics.h"
 #include "core/simulator.h"
 #include "io/snapshot.h"
+#include "run/fill.h"
 #include "run/runner.h"
 
 using namespace facet;
@@ -265,6 +266,35 @@ TEST_CASE("fill: particles enter without initial overlap", "[scene]") {
   const RunResult r2 = runScene(full, b2, RunOptions{});
   CHECK(r2.outcome == Outcome::Error);
   CHECK_THAT(r2.message, Contains("particles cannot fit in the fill region"));
+  // region = "silo": anywhere inside the hopper, the wedge included, so the 60 enter, each
+  // inside the walls (its centre at least a radius from them: no wall overlap) and none in
+  // another; some of them below the top quarter.
+  const Scene silo =
+      loadScene(writeScene("fill", kBase),
+                {"scene.gravity=[0, 0, 0]", "scene.stages=[\"fill\"]", "particles.ball.count=60",
+                 "fill.rate=1e6", "fill.region=\"silo\""});
+  BuiltScene b3;
+  buildScene(silo, b3);
+  RunOptions o3;
+  o3.out_dir = scratchDir() + "/fill_silo";
+  const RunResult r3 = runScene(silo, b3, o3);
+  INFO(r3.message);
+  REQUIRE(r3.outcome == Outcome::Complete);
+  const State s3 = readSnapshot(o3.out_dir + "/final.facet", b3.model, info);
+  const double quarter = fillRegion(sc, b).lo.z();
+  int low = 0;
+  for (int i : b3.particles) {
+    REQUIRE(s3.active[i]);
+    const Vec3& x = s3.x[i];
+    CHECK(x.z() > 0.005);
+    const double th = silo.hopper.half_angle_deg * kPi / 180;
+    // The wedge wall's distance from the centre, horizontally |x| to its line, times cos.
+    CHECK((silo.hopper.halfWidthAt(x.z()) - std::abs(x.x())) * std::cos(th) >= 0.005 - 1e-9);
+    low += x.z() < quarter;
+    for (int j : b3.particles)
+      if (i < j) CHECK((x - s3.x[j]).norm() >= 0.01);
+  }
+  CHECK(low > 10);
 }
 
 TEST_CASE("an orifice narrower than a particle blocks, and the run says so", "[scene]") {

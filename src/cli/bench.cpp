@@ -397,6 +397,57 @@ int benchHull() {
   return 0;
 }
 
+// The 2D disc path (seeds.md study 3): the 3100-disc hopper filled, settled and discharged
+// for `discharge` seconds, each stage's time per step and per disc-step (the discs in the
+// silo: all of them while filling ends and settling, their mean over the discharge curve).
+int benchDiscs(const BenchDiscsArgs& args) {
+  if (!std::ifstream(args.scene))
+    throw std::runtime_error(args.scene +
+                             ": no such scene file (run from the repository's top folder, or "
+                             "give --scene)");
+  if (!(args.discharge > 0))
+    throw std::runtime_error("--discharge: expected a duration in s above 0");
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  std::vector<std::string> sets = args.sets;
+  char max_time[64];
+  std::snprintf(max_time, sizeof max_time, "discharge.max_time=%.17g", args.discharge);
+  sets.push_back(max_time);
+  sets.push_back("output.snapshot_interval=0");
+  const Scene sc = loadScene(args.scene, sets);
+  if (!sc.two_d) throw std::runtime_error(args.scene + ": expected a 2D scene (dimension = 2)");
+  BuiltScene b;
+  buildScene(sc, b);
+  const long n = static_cast<long>(b.particles.size());
+  std::printf("facet bench discs: %s, %ld discs, dt = %.3g s, %d thread(s)\n", args.scene.c_str(),
+              n, b.model.options.dt, resolveThreads(b.model.options.threads));
+  RunOptions o;
+  o.profile = true;
+  const RunResult r = runScene(sc, b, o);
+  if (!r.ran())
+    throw std::runtime_error(args.scene + ": " + outcomeName(r.outcome) + ": " + r.message);
+  // The discharge's mean count of discs still in: over the curve's points, evenly spaced.
+  double in = 0;
+  for (const CurvePoint& p : r.curve) in += static_cast<double>(n - p.particles);
+  const double in_discharge = r.curve.empty() ? static_cast<double>(n) : in / r.curve.size();
+  std::printf("  %-10s %9s %10s %10s %12s %16s\n", "stage", "steps", "sim (s)", "wall (s)",
+              "ms/step", "us/disc-step");
+  Profile discharge;
+  for (const StageStat& st : r.stages) {
+    if (st.steps == 0) continue;
+    const double discs = st.stage == StageKind::Discharge ? in_discharge : static_cast<double>(n);
+    std::printf("  %-10s %9ld %10.4f %10.2f %12.4f %16.3f\n", stageName(st.stage), st.steps,
+                st.sim_time, st.wall_time, 1e3 * st.wall_time / st.steps,
+                1e6 * st.wall_time / st.steps / discs);
+    if (st.stage == StageKind::Discharge) discharge = st.profile;
+  }
+  std::printf("  (discharge: %.0f discs in on average; %s, %.4g kg/s)\n", in_discharge,
+              r.message.c_str(), r.flow_rate_mass);
+  std::printf("  the discharge step by stage:\n");
+  profileTable(discharge);
+  std::printf("  peak memory (resident): %.1f MB\n", peakMemoryKb() / 1024.0);
+  return 0;
+}
+
 int benchSteps(const std::string& which) {
   const int measure = 2000;
   Model model;

@@ -37,6 +37,12 @@ struct BenchHopperArgs {
   double compare = 0.1;  // (s) of discharge per method
 };
 int benchHopper(const BenchHopperArgs& a);
+struct BenchDiscsArgs {
+  std::string scene = "scenes/hopper_2d_discs.toml";
+  std::vector<std::string> sets;
+  double discharge = 1.0;  // (s) of discharge timed
+};
+int benchDiscs(const BenchDiscsArgs& a);
 struct BenchBaselineArgs {
   std::string scene, from;
   std::vector<std::string> sets;

@@ -156,6 +156,18 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(above(0, "a duration in s"))
       ->type_name("S");
+  BenchDiscsArgs bd;
+  CLI::App* discs = bench->add_subcommand(
+      "discs",
+      "the 2D disc path: the 3100-disc hopper of study 3 by stage, per step and per disc-step");
+  discs->add_option("--scene", bd.scene, "the scene (2D)")
+      ->capture_default_str()
+      ->type_name("SCENE.toml");
+  addSets(discs, bd.sets);
+  discs->add_option("--discharge", bd.discharge, "simulated discharge timed (s)")
+      ->capture_default_str()
+      ->check(above(0, "a duration in s"))
+      ->type_name("S");
   BenchBaselineArgs bb;
   CLI::App* baseline = bench->add_subcommand(
       "baseline",
@@ -269,6 +281,7 @@ int main(int argc, char** argv) {
       const std::string which = cmd->get_subcommands().front()->get_name();
       if (which == "hopper") return benchHopper(bh);
       if (which == "baseline") return benchBaseline(bb);
+      if (which == "discs") return benchDiscs(bd);
       if (which == "hull") return benchHull();
 #ifdef FACET_HAVE_RENDER
       if (which == "render") return benchRender(benchScene, frames);

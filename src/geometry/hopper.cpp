@@ -29,6 +29,12 @@ double SliceHopper::wedgeHeight() const {
   return 0.5 * (width - orifice) / std::tan(half_angle_deg * kPi / 180);
 }
 
+double SliceHopper::halfWidthAt(double z) const {
+  const double zw = wedgeHeight();
+  if (z >= zw || zw <= 0) return 0.5 * width;
+  return 0.5 * orifice + (0.5 * width - 0.5 * orifice) * z / zw;
+}
+
 HopperWalls sliceHopperWalls(const SliceHopper& h, bool two_d) {
   HopperWalls w;
   const double depth = two_d ? 0.05 : 0.5 * h.gap + h.wall_thickness;

@@ -15,6 +15,9 @@ struct SliceHopper {
   double width = 0.45, height = 0.60, gap = 0.025, half_angle_deg = 60, orifice = 0.12;  // (m)
   double wall_thickness = 0.01;                                                          // (m)
   double wedgeHeight() const;  // z at which the wedge meets the side walls (m)
+  // The inside's half width at height z above the orifice (m): the wedge's below
+  // wedgeHeight(), the side walls' above.
+  double halfWidthAt(double z) const;
 };
 
 // The walls' shapes and poses, in the order they become bodies: the side walls, the wedge

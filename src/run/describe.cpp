@@ -71,13 +71,6 @@ void checkStages(const Scene& sc, const BuiltScene& b) {
   need(StageKind::Fill, sc.fill.max_time, "[fill] max_time");
 }
 
-// The slice hopper's inside at height z above the orifice: |x| below the half width there.
-double siloHalfWidth(const HopperSpec& h, double z) {
-  const double zw = h.wedgeHeight();
-  if (z >= zw || zw <= 0) return 0.5 * h.width;
-  return 0.5 * h.orifice + (0.5 * h.width - 0.5 * h.orifice) * z / zw;
-}
-
 // Particles placed, and the fill region, must be inside the container: the hopper's inside
 // (above the gate, within the walls and the plates) and the particle side of plane walls.
 void checkInside(const Scene& sc, const BuiltScene& b) {
@@ -85,8 +78,8 @@ void checkInside(const Scene& sc, const BuiltScene& b) {
     if (sc.hopper.enabled) {
       const HopperSpec& h = sc.hopper;
       if (x.z() <= 0) return *why = "below the orifice (z <= 0, under the closed gate)", true;
-      if (std::abs(x.x()) > siloHalfWidth(h, x.z()))
-        return *why = "outside the hopper's walls (|x| > " + fmt("%.4g", siloHalfWidth(h, x.z())) +
+      if (std::abs(x.x()) > h.halfWidthAt(x.z()))
+        return *why = "outside the hopper's walls (|x| > " + fmt("%.4g", h.halfWidthAt(x.z())) +
                       " m at that height)",
                true;
       if (!sc.two_d && std::abs(x.y()) > 0.5 * h.gap)
@@ -107,7 +100,7 @@ void checkInside(const Scene& sc, const BuiltScene& b) {
                          fmt("%.4g", p.positions[k].y()) + ", " + fmt("%.4g", p.positions[k].z()) +
                          ") m is " + why + ": particles must start inside the container");
   }
-  if (!sc.runs(StageKind::Fill) || !sc.fill.region_given) return;
+  if (!sc.runs(StageKind::Fill) || !sc.fill.region_given || sc.fill.whole_silo) return;
   const Region reg = fillRegion(sc, b);
   for (int c = 0; c < 8; ++c) {
     Vec3 x;

@@ -1,6 +1,7 @@
 #include "run/fill.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/simulator.h"
 
@@ -49,9 +50,12 @@ Region fillRegion(const Scene& sc, const BuiltScene& b) {
     R = std::max(R, b.model.shapes[b.model.bodies[i].shape].bounding_radius);
   const HopperSpec& h = sc.hopper;
   const double top = h.height - R - 1e-3, zw = h.wedgeHeight();
+  const double hy = sc.two_d ? 0 : 0.5 * h.gap;
+  if (sc.fill.whole_silo)  // the box around the inside; tryInsert keeps within the walls
+    return {Vec3(-0.5 * h.width + R + 1e-3, -hy, R + 1e-3),
+            Vec3(0.5 * h.width - R - 1e-3, hy, top)};
   const double lo = std::max(zw + R, h.height - 0.25 * (h.height - zw));
   const double hx = 0.5 * h.width - R - 1e-3;
-  const double hy = sc.two_d ? 0 : 0.5 * h.gap;
   return {Vec3(-hx, -hy, std::min(lo, top)), Vec3(hx, hy, top)};
 }
 
@@ -65,6 +69,7 @@ bool tryInsert(Simulator& sim, const Scene& sc, const BuiltScene& b, int body, c
     Vec3 x;
     for (int k = 0; k < 3; ++k) x[k] = reg.lo[k] + (reg.hi[k] - reg.lo[k]) * u(rng);
     if (sc.two_d) x.y() = 0;
+    if (sc.fill.whole_silo && std::abs(x.x()) >= sc.hopper.halfWidthAt(x.z())) continue;
     if (!fitsWalls(sim, s, q, x)) continue;
     bool free = true;
     for (int j : b.particles) {

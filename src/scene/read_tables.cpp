@@ -366,9 +366,17 @@ class TableReader {
   // [fill], [settle], [open], [discharge], [run], [output]
   void stageTables() {
     table("fill",
-          {"region_min", "region_max", "rate", "max_time", "speed", "order", "steps_per_contact"},
+          {"region", "region_min", "region_max", "rate", "max_time", "speed", "order",
+           "steps_per_contact"},
           [&](Reader& r) {
             sc.fill.random_order = r.text("order", "random", {"random", "sets"}) == "random";
+            sc.fill.whole_silo = r.text("region", "top", {"top", "silo"}) == "silo";
+            if (sc.fill.whole_silo && (r.has("region_min") || r.has("region_max")))
+              r.fail("region",
+                     "region = \"silo\" is the whole hopper: give it or "
+                     "region_min and region_max, not both");
+            if (sc.fill.whole_silo && !sc.hopper.enabled)
+              r.fail("region", "region = \"silo\" needs a [hopper]");
             sc.fill.region_given = r.has("region_min") || r.has("region_max");
             if (sc.fill.region_given) {
               if (!r.has("region_min") || !r.has("region_max"))

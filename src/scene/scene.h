@@ -95,6 +95,10 @@ struct Scene {
   struct Fill {
     Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // region (m); default: the silo's top
     bool region_given = false;
+    // region = "silo": anywhere inside the hopper (above the gate, within its walls), for
+    // particles too soft to be dropped from the top (placed where they fit, they fall only
+    // as the packing under them closes up).
+    bool whole_silo = false;
     double rate = 500;         // particles per second
     double max_time = 5;       // (s)
     double speed = 0;          // initial downward speed (m/s)
