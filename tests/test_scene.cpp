@@ -626,3 +626,82 @@ TEST_CASE("a change of time step between steps keeps free flight exact", "[scene
   CHECK((sim.state().x[i] - exact).norm() < 1e-12);
   CHECK((sim.state().v[i] - (v0 + m.options.gravity * t)).norm() < 1e-12);
 }
+
+TEST_CASE("Hertz-Mindlin's time step is set at the scene's fastest impact", "[scene][contact]") {
+  // A glass sphere (R = 5 mm) thrown down at 20 m/s from 0.1 mm above a glass floor: the
+  // auto step must resolve a 20 m/s impact, whose Hertz contact lasts about half as long as
+  // one at 1 m/s (the speed the step assumed before). The scene says the speed it expects
+  // (v0 and the fall), the contact time printed is Hertz's at that speed, and the impact at the
+  // auto step lasts Hertz's closed form for the wall pair and returns the requested e.
+  const char* text = R"([scene]
+dt = "auto"
+steps_per_contact = 50
+stages = ["run"]
+gravity = [0, 0, -9.81]
+
+[[material]]
+name = "glass"
+density = 2500
+youngs = 6.3e10
+poisson = 0.23
+restitution = 0.9
+friction = 0.3
+
+[[particles]]
+name = "ball"
+shape = "sphere"
+diameter = 0.01
+count = 1
+material = "glass"
+positions = [[0, 0, 0.0051]]
+velocity = [0, 0, -20]
+
+[[wall]]
+type = "plane"
+name = "floor"
+point = [0, 0, 0]
+normal = [0, 0, 1]
+material = "glass"
+
+[run]
+duration = 1e-4
+)";
+  const Scene sc = loadScene(writeScene("hertz_impact", text));
+  BuiltScene b;
+  buildScene(sc, b);
+  // The fall is counted from the centre (0.0051 m), not the bottom: a radius on the safe side.
+  const double v = std::sqrt(400 + 2 * 9.81 * 0.0051);
+  CHECK_THAT(b.impact_speed, WithinRel(v, 1e-12));
+  CHECK_THAT(b.impact_from, Contains("'ball' as placed"));
+  // The shortest contact is the sphere pair's (m* = m/2, R* = R/2), Hertz's 2.87 (m*^2 /
+  // (R* E*^2 v))^(1/5) with E* = E / (2 (1 - nu^2)).
+  const double R = 0.005, mass = 2500 * 4.0 / 3 * kPi * R * R * R;
+  const double Es = 6.3e10 / (2 * (1 - 0.23 * 0.23));
+  auto hertz = [&](double ms, double Rs, double speed) {
+    return 2.87 * std::pow(ms * ms / (Rs * Es * Es * speed), 0.2);
+  };
+  INFO("contact time " << b.model.stability().contact_time << " s at " << v << " m/s; at 1 m/s "
+                       << hertz(mass / 2, R / 2, 1.0));
+  CHECK_THAT(b.model.stability().contact_time, WithinRel(hertz(mass / 2, R / 2, v), 1e-9));
+  CHECK(b.model.stability().contact_time < 0.6 * hertz(mass / 2, R / 2, 1.0));
+  // The impact on the floor at the auto step (m* = m, R* = R): duration within 2 %
+  // (the dashpot lengthens it a little, 1 % at e = 0.9) and e within 1 %.
+  Simulator sim(b.model);
+  const int ball = b.particles[0];
+  sim.setPose(ball, Vec3(0, 0, 0.0051), Quat::Identity());
+  sim.setVelocity(ball, Vec3(0, 0, -20));
+  double t_in = -1, t_out = -1;
+  while (t_out < 0 && sim.state().time < 1e-3) {
+    sim.step();
+    const double z = sim.state().x[ball].z();
+    if (t_in < 0 && z < R) t_in = sim.state().time;
+    if (t_in >= 0 && z >= R) t_out = sim.state().time;
+  }
+  REQUIRE(t_out > 0);
+  const double e = sim.state().v[ball].z() / std::sqrt(400 + 2 * 9.81 * 1e-4);
+  const double tc = hertz(mass, R, v);
+  INFO("impact " << t_out - t_in << " s against Hertz's " << tc << " s, e " << e << ", dt "
+                 << b.model.options.dt << " s");
+  CHECK_THAT(t_out - t_in, WithinRel(tc, 0.02));
+  CHECK_THAT(e, WithinRel(0.9, 0.01));
+}

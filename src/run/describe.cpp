@@ -224,6 +224,10 @@ std::string describeScene(const Scene& sc, const BuiltScene& b) {
     << fmt("%.3g", st.contact_time) << " s, " << fmt("%.0f", st.steps_per_contact)
     << " steps per contact\n";
   if (!st.limiting.empty()) o << "  limited by " << st.limiting << "\n";
+  if (std::any_of(sc.materials.begin(), sc.materials.end(),
+                  [](const Material& x) { return x.youngs > 0; }))
+    o << "  Hertz-Mindlin's contact time and stiffness at the fastest impact expected, "
+      << fmt("%.3g", b.impact_speed) << " m/s (" << b.impact_from << ")\n";
   o << "method: patch law " << (m.options.patch_law == PatchLaw::Area ? "area" : "point")
     << ", sharp polyhedra by "
     << (m.options.sharp_law == SharpLaw::Volume ? "the overlap volume's energy" : "points")

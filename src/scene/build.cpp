@@ -11,6 +11,49 @@
 #include "shapes/mesh_io.h"
 
 namespace facet {
+namespace {
+
+// The fastest impact the scene expects: a particle's start speed (a set's velocity, the
+// fill's speed) plus the fall from where it starts (the fill region's top, or its position)
+// to the lowest floor (the hopper's gate at z = 0, or an upward-facing plane wall),
+// sqrt(v0^2 + 2 g H); at least 1 m/s, the speed the time step assumed before.
+void expectImpacts(const Scene& sc, BuiltScene& out) {
+  const Vec3 gvec = out.model.options.gravity;
+  const double g = gvec.norm();
+  const Vec3 up = g > 0 ? Vec3(-gvec / g) : Vec3::UnitZ();
+  double floor = 1e300;
+  if (sc.hopper.enabled) floor = 0;
+  for (const WallSpec& w : sc.walls)
+    if (w.type == WallSpec::Plane && w.normal.normalized().dot(up) > 0.7)
+      floor = std::min(floor, w.point.dot(up));
+  double best = 0;
+  std::string from;
+  auto consider = [&](double v0, double height, const std::string& what) {
+    const double fall = floor < 1e299 ? std::max(0.0, height - floor) : 0.0;
+    const double v = std::sqrt(v0 * v0 + 2 * g * fall);
+    if (v > best) {
+      best = v;
+      std::ostringstream s;
+      s << what << ": " << fmt("%.3g", v0) << " m/s and a fall of " << fmt("%.3g", fall) << " m";
+      from = s.str();
+    }
+  };
+  for (const ParticleSet& p : sc.particles) {
+    for (const Vec3& x : p.positions)
+      consider(p.velocity.norm(), x.dot(up), "particles '" + p.name + "' as placed");
+    if (p.positions.empty() && sc.runs(StageKind::Fill)) {
+      const double top = sc.fill.region_given ? sc.fill.hi.dot(up)
+                         : sc.hopper.enabled  ? sc.hopper.height
+                                              : 0.0;
+      consider(p.velocity.norm() + sc.fill.speed, top, "particles '" + p.name + "' poured");
+    }
+  }
+  out.impact_speed = std::max(1.0, best);
+  out.impact_from = best >= 1.0 ? from : "at least 1 m/s (" + from + ")";
+}
+
+}  // namespace
+
 void buildScene(const Scene& sc, BuiltScene& out) {
   Model& m = out.model;
   m = Model{};
@@ -154,10 +197,11 @@ void buildScene(const Scene& sc, BuiltScene& out) {
     out.set_of[out.particles[k]] = sequence[k].first;
 
   // The time step.
+  expectImpacts(sc, out);
   try {
     m.options.dt = sc.dt;
     m.options.auto_dt_steps_per_contact = sc.dt_auto ? sc.steps_per_contact : 0;
-    m.finalize();
+    m.finalize(out.impact_speed);
   } catch (const ModelError& e) {
     const std::string what = e.what();
     if (!sc.dt_auto && what.find("time step") != std::string::npos)

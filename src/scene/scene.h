@@ -167,6 +167,10 @@ struct BuiltScene {
   double total_mass = 0;              // (kg)
   std::vector<std::string> notes;     // mesh warnings and derived facts, for the summary
   std::vector<std::string> warnings;  // what checkFit found suspicious (run/describe.h)
+  // The fastest impact the scene expects (m/s), at which Hertz's contact time and stiffness
+  // set the time step, and where it comes from (for facet check).
+  double impact_speed = 1;
+  std::string impact_from;
 };
 
 // Builds the model; chooses dt when auto. Throws SceneError (with the file) or ModelError.
