@@ -8,8 +8,9 @@
 //                                         sliding at the friction limit about the centre,
 //   dashpot    c_tw = 2 zeta sqrt(k_tw I*) (N m s/rad) while it sticks, none while it slides,
 //
-// with <r> and <r^2> the mean distance and mean squared distance of the patch from the
-// point where the pair's friction acts (its centre of pressure), zeta the pair's damping
+// with <r> and <r^2> the mean distance and mean squared distance of the patch from its
+// centre of pressure (the centre of the normal forces, blended with the patch law's), zeta the
+// pair's damping
 // ratio and I* the pair's effective moment of inertia about the normal. The spring angle
 // (rad) is kept along the normal in the pair's history and carried to the new normal each
 // step. Sliding and twisting share one limit, as they share the patch's friction: with F the
