@@ -64,7 +64,7 @@ PatchMoments patchMoments(const ContactPoint* pts, int n, const Vec3& center, co
   if (n < 2) return {};
   const Vec3 u = normal.unitOrthogonal(), v = normal.cross(u);
   constexpr int kMax = 64;
-  P2 p[kMax], hull[kMax + 1];
+  P2 p[kMax], hull[2 * kMax];  // the monotone chain holds at most 2 n points at once
   n = std::min(n, kMax);
   double extent2 = 0;
   for (int k = 0; k < n; ++k) {
