@@ -25,10 +25,14 @@ png = os.path.join(out, "paraview.png")
 cmd = ["xvfb-run", "-a", "pvbatch", os.path.join(src, "scripts/paraview_view.py"), out,
        "--screenshot", png, "--time", "0.3", "--size", "640x360"]
 p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
-if p.returncode != 0:
+for attempt in (2, 3):
+    if p.returncode == 0:
+        break
     # pvbatch's first start on a fresh machine aborted once here (before reading anything),
-    # and never again: one more try, said aloud.
-    print(f"paraview_script.py: pvbatch exit {p.returncode}; trying once more", file=sys.stderr)
+    # and under the parallel suite on a loaded machine it failed twice in a session (passing
+    # alone): up to three tries, each failure said aloud with pvbatch's last words.
+    print(f"paraview_script.py: pvbatch exit {p.returncode} ({p.stderr[-300:].strip()}); "
+          f"try {attempt} of 3", file=sys.stderr)
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
 failures = []
 if p.returncode != 0:
