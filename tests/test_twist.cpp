@@ -39,6 +39,23 @@ struct DieOnFloor {
   }
 };
 
+// Dropped from 3 cm, tilted, spinning at 3 rad/s about the vertical and 1 rad/s about x:
+// the orientation 0.5 s after the drop, and the state 1 s later.
+struct Landed {
+  Quat settled;
+  State later;
+};
+Landed dropSpinning(const DieOnFloor& w) {
+  Simulator sim(w.m);
+  const Quat q(Eigen::AngleAxisd(0.3, Vec3(1, 1, 0).normalized()));
+  sim.setPose(0, Vec3(0, 0, 0.03 + w.shape.bounding_radius), q);
+  sim.setAngularVelocity(0, Vec3(1, 0, 3));
+  sim.run(0.5);
+  const Quat q1 = sim.state().q[0];
+  sim.run(1.0);
+  return {q1, sim.state()};
+}
+
 const char* lawName(PatchLaw l) {
   return l == PatchLaw::Area ? "patch law area" : "patch law point";
 }
@@ -135,20 +152,13 @@ TEST_CASE("twist: dropped spinning dice come to rest under every friction option
     for (FrictionMode fr :
          {FrictionMode::PerPair, FrictionMode::PerPairDeepest, FrictionMode::PerPoint}) {
       for (DieKind kind : {DieKind::D4, DieKind::D6, DieKind::D10, DieKind::D20}) {
-        DieOnFloor w(kind, law, fr);
-        Simulator sim(w.m);
-        const Quat q(Eigen::AngleAxisd(0.3, Vec3(1, 1, 0).normalized()));
-        sim.setPose(0, Vec3(0, 0, 0.03 + w.shape.bounding_radius), q);
-        sim.setAngularVelocity(0, Vec3(1, 0, 3));
-        sim.run(0.5);
-        const Quat q1 = sim.state().q[0];
-        sim.run(1.0);
-        const double turned = sim.state().q[0].angularDistance(q1);
+        const Landed l = dropSpinning(DieOnFloor(kind, law, fr));
+        const double turned = l.later.q[0].angularDistance(l.settled);
         INFO(seedDie(kind).name << ", " << lawName(law) << ", " << frictionName(fr) << ": turned "
                                 << turned << " rad from 0.5 to 1.5 s, spin now "
-                                << sim.state().w[0].norm() << " rad/s");
+                                << l.later.w[0].norm() << " rad/s");
         CHECK(turned < 1e-3);
-        CHECK(sim.state().w[0].norm() < 1e-2);  // what is left rings, it does not turn
+        CHECK(l.later.w[0].norm() < 1e-2);  // what is left rings, it does not turn
       }
     }
   }
@@ -188,19 +198,12 @@ TEST_CASE("twist: sharp dice (the volume law) stop spinning too", "[twist][sharp
   // about a horizontal axis for a while (up to 1e-2 rad/s, dying out by 3 s), the volume
   // law's lack of rocking stiffness while a face is pressed flat (contact/volume_law.h).
   for (DieKind kind : {DieKind::D4, DieKind::D6, DieKind::D10, DieKind::D20}) {
-    DieOnFloor w(kind, PatchLaw::Area, FrictionMode::PerPair, 0.0);
-    Simulator sim(w.m);
-    const Quat q(Eigen::AngleAxisd(0.3, Vec3(1, 1, 0).normalized()));
-    sim.setPose(0, Vec3(0, 0, 0.03 + w.shape.bounding_radius), q);
-    sim.setAngularVelocity(0, Vec3(1, 0, 3));
-    sim.run(0.5);
-    const Quat q1 = sim.state().q[0];
-    sim.run(1.0);
-    const Quat dq = sim.state().q[0] * q1.conjugate();
+    const Landed l = dropSpinning(DieOnFloor(kind, PatchLaw::Area, FrictionMode::PerPair, 0.0));
+    const Quat dq = l.later.q[0] * l.settled.conjugate();
     const double yaw = std::abs(2 * std::atan2(dq.z(), dq.w()));  // the twist about z
     INFO("sharp " << seedDie(kind).name << ": turned " << yaw << " rad about the vertical from "
-                  << "0.5 to 1.5 s, spin about it " << sim.state().w[0].z() << " rad/s");
+                  << "0.5 to 1.5 s, spin about it " << l.later.w[0].z() << " rad/s");
     CHECK(std::min(yaw, 2 * kPi - yaw) < 1e-3);
-    CHECK(std::abs(sim.state().w[0].z()) < 1e-3);
+    CHECK(std::abs(l.later.w[0].z()) < 1e-3);
   }
 }

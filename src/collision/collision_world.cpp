@@ -83,8 +83,7 @@ CollisionWorld::CollisionWorld(const std::vector<Shape>& shapes,
     // Bullet's tree pairs each new proxy with every one it overlaps at once: particles all
     // inserted at one point (their x0 before they are poured) made n^2 / 2 pairs, 860 MB for
     // 3100 discs. They enter 1 m apart, far below; candidatePairs moves them to their state.
-    obj->setWorldTransform(
-        toBt(wall ? body.x0 : Vec3(static_cast<double>(b), 0, -1e4), body.q0));
+    obj->setWorldTransform(toBt(wall ? body.x0 : Vec3(static_cast<double>(b), 0, -1e4), body.q0));
     if (wall)
       obj->setCollisionFlags(body.motion == CollisionBody::Static
                                  ? btCollisionObject::CF_STATIC_OBJECT
