@@ -325,7 +325,7 @@ Image Renderer::draw(const SceneView& view, const State& state, const Camera& ca
     t.block<3, 1>(0, 3) = state.x[i];
     return t;
   };
-  std::vector<int> plates;
+  std::vector<int> plates, glass;
   for (size_t i = 0; i < m.bodies.size(); ++i) {
     if (i < state.active.size() && !state.active[i]) continue;
     const Body& b = m.bodies[i];
@@ -350,10 +350,26 @@ Image Renderer::draw(const SceneView& view, const State& state, const Camera& ca
         }
       } else {
         const bool gate = static_cast<int>(i) == view.gate;
+        if (style.wall_mode == FrameStyle::Walls::Cut && !gate &&
+            (state.x[i] - cam.target).dot(cam.eye - cam.target) > 0)
+          continue;
+        if (style.wall_mode == FrameStyle::Walls::Transparent && !gate) {
+          glass.push_back(ii);
+          continue;
+        }
         I.draw(I.shapeMesh(m, b.shape), vp, pose(ii), gate ? Rgb{90, 90, 96} : Rgb{150, 150, 158},
                1);
       }
     }
+  }
+  if (!glass.empty()) {  // after every opaque body, without writing depth
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    glDepthMask(GL_FALSE);
+    for (int g : glass)
+      I.draw(I.shapeMesh(m, m.bodies[g].shape), vp, pose(g), {170, 200, 235}, 0.18f);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
   }
   if (style.plates && !plates.empty()) {
     glEnable(GL_BLEND);
@@ -462,6 +478,9 @@ FrameStyle sceneStyle(const Scene& sc) {
   FrameStyle s;
   s.color = sc.render.color;
   s.speed_max = sc.render.speed_max;
+  s.wall_mode = sc.render.walls == "cut"           ? FrameStyle::Walls::Cut
+                : sc.render.walls == "transparent" ? FrameStyle::Walls::Transparent
+                                                   : FrameStyle::Walls::Solid;
   return s;
 }
 

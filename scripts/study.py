@@ -30,8 +30,9 @@ ranks of an MPI job (`mpirun -np N /usr/bin/python3 scripts/study.py SPEC --mpi`
 OpenMPI and python3-mpi4py; DIR on a filesystem every rank sees), or in shards for a batch
 scheduler's job array (`--shard K/N`: runs K, K + N, K + 2N, ... of the grid; a last call
 without --shard, or the shard that finds every run done, writes the merged outputs).
-`archive = DIR` also keeps each finished run's summary, discharge curve and CPU time in DIR
-(in the repository): a run found there is not run again on another checkout or machine.
+`archive = DIR` also keeps each finished run's summary, discharge curve and CPU time (and
+with `archive_bodies = true` its bodies.csv) in DIR (in the repository): a run found there is
+not run again on another checkout or machine.
 Metric `clogging` classifies each run (complete: the silo emptied, or only dead zones beside
 the orifice were left; blocked: particles rest over the orifice; out of time) and writes,
 per grid point, the probability of a complete discharge with its 95 % Wilson interval, B0 and
@@ -73,7 +74,8 @@ def load(path):
     except (OSError, tomllib.TOMLDecodeError) as e:
         fail(f"{path}: {e}")
     known = {"name", "scene", "facet", "seeds", "metric", "reference", "setting", "notes", "cost",
-             "prepare", "grid", "set", "particles", "results", "compare_with", "archive"}
+             "prepare", "grid", "set", "particles", "results", "compare_with", "archive",
+             "archive_bodies"}
     for k in spec:
         if k not in known:
             fail(f"{path}: unknown key '{k}' (known: {', '.join(sorted(known))})")
@@ -765,7 +767,7 @@ def main():
                     help="run nothing; merge the runs done so far (clogging: the points "
                          "count the runs they have)")
     args = ap.parse_args()
-    global RUN_THREADS, FRESH, REUSE_UNRECORDED, ARCHIVE
+    global RUN_THREADS, FRESH, REUSE_UNRECORDED, ARCHIVE, ARCHIVED
     FRESH, REUSE_UNRECORDED = args.fresh, args.reuse
     comm, rank, size = None, 0, 1
     if args.mpi:
@@ -783,6 +785,8 @@ def main():
     RUN_THREADS = 1 if args.jobs > 1 or shard[1] > 1 else 0
     spec = load(args.spec)
     ARCHIVE = spec.get("archive")
+    if spec.get("archive_bodies"):  # each run's bodies.csv too (~0.1 kB a particle)
+        ARCHIVED = ARCHIVED + ("bodies.csv",)
     name = spec.get("name", slug(os.path.splitext(os.path.basename(args.spec))[0]))
     if args.chart_from:
         return chart_from(spec, name, args.chart_from)

@@ -448,6 +448,84 @@ int benchDiscs(const BenchDiscsArgs& args) {
   return 0;
 }
 
+// Spheres in a mesh hopper (study 4's cone: 512 long thin triangles, whose AABBs reach far
+// into the hopper): the scene's particles dropped from a lattice and poured for `pour`
+// seconds, then from that one state `steps` steps with Bullet's broadphase every step and
+// with the Verlet list, each timed; the two states after must be the same bits.
+int benchMesh(const BenchMeshArgs& args) {
+  if (!std::ifstream(args.scene))
+    throw std::runtime_error(args.scene +
+                             ": no such scene file (run from the repository's top folder, or "
+                             "give --scene)");
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  auto build = [&](double skin, BuiltScene& b) {
+    std::vector<std::string> sets = args.sets;
+    char s[64];
+    std::snprintf(s, sizeof s, "method.broadphase_skin=%.17g", skin);
+    sets.push_back(s);
+    buildScene(loadScene(args.scene, sets), b);
+  };
+  BuiltScene with, without;
+  build(args.skin, with);
+  build(0, without);
+  // The lattice: spacing 1.05 largest diameters, inside the fill region.
+  const Scene sc = loadScene(args.scene, args.sets);
+  double dmax = 0;
+  for (int i : with.particles)
+    dmax = std::max(dmax, 2 * with.model.shapes[with.model.bodies[i].shape].bounding_radius);
+  const double h = 1.05 * dmax;
+  const Vec3 lo = sc.fill.lo, hi = sc.fill.hi;
+  const int nx = std::max(1, static_cast<int>((hi.x() - lo.x()) / h) + 1);
+  const int ny = std::max(1, static_cast<int>((hi.y() - lo.y()) / h) + 1);
+  Simulator prep(with.model);
+  int k = 0;
+  for (int i : with.particles) {
+    const Vec3 x(lo.x() + h * (k % nx), lo.y() + h * ((k / nx) % ny), lo.z() + h * (k / (nx * ny)));
+    prep.activate(i, x, Quat::Identity());
+    ++k;
+  }
+  std::string sets;
+  for (const std::string& s : args.sets) sets += " --set " + s;
+  std::printf(
+      "facet bench mesh: %s%s, %zu spheres from a %d x %d lattice (%.3g m apart), %zu "
+      "bodies, dt = %.3g s, %d thread(s)\n",
+      args.scene.c_str(), sets.c_str(), with.particles.size(), nx, ny, h, with.model.bodies.size(),
+      with.model.options.dt, resolveThreads(with.model.options.threads));
+  while (prep.state().time < args.pour) prep.step();
+  std::printf("  poured %.3g s (%ld steps); then %d steps each from that state:\n", args.pour,
+              prep.state().step, args.steps);
+  struct Timed {
+    double ms_per_step;
+    long runs, candidates, contacts;
+    uint64_t hash;
+  };
+  auto time = [&](const BuiltScene& b) {
+    Simulator sim(b.model);
+    sim.restore(prep.state());
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int s = 0; s < args.steps; ++s) sim.step();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const CollideCounts& c = sim.counts();
+    return Timed{1e3 * wall / args.steps, sim.broadphaseRuns(), c.candidate_pairs / c.steps,
+                 c.contact_pairs / c.steps, stateHash(sim.state())};
+  };
+  const Timed a = time(without), b = time(with);
+  std::printf("  %-34s %10s %16s %16s %14s\n", "method", "ms/step", "broadphase runs",
+              "candidates/step", "contacts/step");
+  std::printf("  %-34s %10.4f %16ld %16ld %14ld\n", "broadphase every step", a.ms_per_step, a.runs,
+              a.candidates, a.contacts);
+  char label[64];
+  std::snprintf(label, sizeof label, "Verlet list, skin %.3g m", args.skin);
+  std::printf("  %-34s %10.4f %16ld %16ld %14ld\n", label, b.ms_per_step, b.runs, b.candidates,
+              b.contacts);
+  std::printf("  speedup %.2f; final states %s (hash %016llx)\n", a.ms_per_step / b.ms_per_step,
+              a.hash == b.hash ? "the same bits" : "DIFFER",
+              static_cast<unsigned long long>(b.hash));
+  std::printf("  peak memory (resident): %.1f MB\n", peakMemoryKb() / 1024.0);
+  return a.hash == b.hash ? 0 : 1;
+}
+
 int benchSteps(const std::string& which) {
   const int measure = 2000;
   Model model;

@@ -43,6 +43,16 @@ struct BenchDiscsArgs {
   double discharge = 1.0;  // (s) of discharge timed
 };
 int benchDiscs(const BenchDiscsArgs& a);
+struct BenchMeshArgs {
+  std::string scene = "scenes/cone_hopper_spheres.toml";
+  // The modulus study's softest setting (a 4.8 us step: the pour takes seconds, not hours).
+  std::vector<std::string> sets = {"material.particle.shear_modulus=1e7"};
+  double pour = 0.25;  // (s) of pouring before the timing
+  int steps = 3000;    // timed per method
+  double skin = 3e-4;  // (m)
+};
+// Spheres in a mesh hopper: the Verlet list (broadphase_skin) against Bullet every step.
+int benchMesh(const BenchMeshArgs& a);
 struct BenchBaselineArgs {
   std::string scene, from;
   std::vector<std::string> sets;

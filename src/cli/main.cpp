@@ -168,6 +168,27 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(above(0, "a duration in s"))
       ->type_name("S");
+  BenchMeshArgs bm;
+  CLI::App* mesh = bench->add_subcommand(
+      "mesh",
+      "spheres in the conical mesh hopper of study 4: the Verlet list against the broadphase "
+      "every step, on the same state (by default --set material.particle.shear_modulus=1e7)");
+  mesh->add_option("--scene", bm.scene, "the scene")
+      ->capture_default_str()
+      ->type_name("SCENE.toml");
+  addSets(mesh, bm.sets);
+  mesh->add_option("--pour", bm.pour, "simulated pouring before the timing (s)")
+      ->capture_default_str()
+      ->check(above(0, "a duration in s"))
+      ->type_name("S");
+  mesh->add_option("--steps", bm.steps, "steps timed per method")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000000))
+      ->type_name("N");
+  mesh->add_option("--skin", bm.skin, "the Verlet list's skin (m)")
+      ->capture_default_str()
+      ->check(above(0, "a length in m"))
+      ->type_name("M");
   BenchBaselineArgs bb;
   CLI::App* baseline = bench->add_subcommand(
       "baseline",
@@ -282,6 +303,7 @@ int main(int argc, char** argv) {
       if (which == "hopper") return benchHopper(bh);
       if (which == "baseline") return benchBaseline(bb);
       if (which == "discs") return benchDiscs(bd);
+      if (which == "mesh") return benchMesh(bm);
       if (which == "hull") return benchHull();
 #ifdef FACET_HAVE_RENDER
       if (which == "render") return benchRender(benchScene, frames);

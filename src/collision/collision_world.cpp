@@ -47,14 +47,36 @@ struct CollisionWorld::Impl {
   btVoronoiSimplexSolver simplex;
   btGjkEpaPenetrationDepthSolver epa;
 
-  Impl(const std::vector<CollisionBody>& b, double r, double margin)
-      : bodies(b), reach(r), dbvt_margin(margin) {}
+  // The Verlet list (skin > 0): the poses when Bullet last ran, and the pairs it gave.
+  double skin = 0;
+  bool built = false;
+  long runs = 0;
+  std::vector<Vec3> built_x;
+  std::vector<Quat> built_q;
+
+  Impl(const std::vector<CollisionBody>& b, double r, double margin, double s)
+      : bodies(b), reach(r), dbvt_margin(margin), skin(s) {}
+
+  // Whether the pairs of the last run still hold every pair within reach at (x, q).
+  bool listHolds(const std::vector<Vec3>& x, const std::vector<Quat>& q) const {
+    if (!built) return false;
+    const double limit = 0.25 * skin * skin;
+    for (size_t b = 0; b < bodies.size(); ++b) {
+      if (objectOf[b] < 0 || bodies[b].motion == CollisionBody::Static) continue;
+      if (bodies[b].motion == CollisionBody::Dynamic) {
+        if ((x[b] - built_x[b]).squaredNorm() > limit) return false;
+      } else if (x[b] != built_x[b] || q[b].coeffs() != built_q[b].coeffs()) {
+        return false;
+      }
+    }
+    return true;
+  }
 };
 
 CollisionWorld::CollisionWorld(const std::vector<Shape>& shapes,
                                const std::vector<CollisionBody>& bodies, double reach,
-                               double broadphase_margin)
-    : impl_(new Impl(bodies, reach, broadphase_margin)) {
+                               double broadphase_margin, double skin)
+    : impl_(new Impl(bodies, reach, broadphase_margin, skin)) {
   const ScopedTuning tuning(broadphase_margin);
   Impl& I = *impl_;
   for (const Shape& s : shapes) {
@@ -100,11 +122,15 @@ CollisionWorld::~CollisionWorld() {
   for (auto& o : impl_->objects) impl_->world.removeCollisionObject(o.get());
 }
 
-void CollisionWorld::candidatePairs(const std::vector<Vec3>& x, const std::vector<Quat>& q,
-                                    bool move_static, std::vector<std::pair<int, int>>& out) {
+bool CollisionWorld::candidatePairs(const std::vector<Vec3>& x, const std::vector<Quat>& q,
+                                    bool move_static, std::vector<std::pair<int, int>>& out,
+                                    bool rebuild) {
   Impl& I = *impl_;
+  if (I.skin > 0 && !move_static && !rebuild && I.listHolds(x, q)) return false;
+  ++I.runs;
   const ScopedTuning tuning(I.dbvt_margin);
   const auto& bodies = I.bodies;
+  const double pad = 0.5 * (I.reach + I.skin);  // each AABB's widening (m)
   for (size_t b = 0; b < bodies.size(); ++b) {
     const int oi = I.objectOf[b];
     if (oi < 0) continue;
@@ -114,14 +140,13 @@ void CollisionWorld::candidatePairs(const std::vector<Vec3>& x, const std::vecto
     // AABB of the bounding sphere (the same test as the exact layer's prefilter).
     btVector3 lo, hi;
     if (bodies[b].motion == CollisionBody::Dynamic) {
-      const double r = I.bounding_radius[bodies[b].shape] + 0.5 * I.reach;
+      const double r = I.bounding_radius[bodies[b].shape] + pad;
       lo = toBt(x[b]) - btVector3(r, r, r);
       hi = toBt(x[b]) + btVector3(r, r, r);
     } else {
       obj->getCollisionShape()->getAabb(obj->getWorldTransform(), lo, hi);
-      const double r = 0.5 * I.reach;
-      lo -= btVector3(r, r, r);
-      hi += btVector3(r, r, r);
+      lo -= btVector3(pad, pad, pad);
+      hi += btVector3(pad, pad, pad);
     }
     I.broadphase.setAabb(obj->getBroadphaseHandle(), lo, hi, &I.dispatcher);
   }
@@ -148,6 +173,16 @@ void CollisionWorld::candidatePairs(const std::vector<Vec3>& x, const std::vecto
   for (const auto& p : I.unsorted) out[I.bucket_fill[p.first]++] = p;
   for (size_t k = 0; k + 1 < start.size(); ++k)
     std::sort(out.begin() + start[k], out.begin() + start[k + 1]);
+  if (I.skin > 0) {
+    I.built_x = x;
+    I.built_q = q;
+    I.built = true;
+  }
+  return true;
+}
+
+long CollisionWorld::broadphaseRuns() const {
+  return impl_->runs;
 }
 
 bool CollisionWorld::gjkDirection(int a, int b, const Vec3& xa, const Quat& qa, const Vec3& xb,

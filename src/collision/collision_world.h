@@ -23,18 +23,23 @@ class CollisionWorld {
  public:
   // Every body except planes gets a collision object; walls never pair with walls. `reach`
   // (m) widens each AABB (the cohesion distance); `broadphase_margin` (m) is the AABB tree's
-  // fattening (Bullet's gDbvtMargin, set for this world's calls only).
+  // fattening (Bullet's gDbvtMargin, set for this world's calls only). `skin` (m) > 0 keeps
+  // a Verlet list: the AABBs are widened by skin / 2 more, and the pairs found last hold
+  // (Bullet is not asked again) while no dynamic body has moved skin / 2 from where it was
+  // then and no kinematic one has moved at all: every pair that could be within reach is
+  // among them.
   CollisionWorld(const std::vector<Shape>& shapes, const std::vector<CollisionBody>& bodies,
-                 double reach, double broadphase_margin);
+                 double reach, double broadphase_margin, double skin = 0);
   ~CollisionWorld();
   CollisionWorld(const CollisionWorld&) = delete;
   CollisionWorld& operator=(const CollisionWorld&) = delete;
 
   // Moves the objects of dynamic and kinematic bodies (and static ones when `move_static`)
-  // to the poses x (m), q and runs the broadphase. `out` receives the candidate pairs
-  // (a < b by body index), sorted.
-  void candidatePairs(const std::vector<Vec3>& x, const std::vector<Quat>& q, bool move_static,
-                      std::vector<std::pair<int, int>>& out);
+  // to the poses x (m), q and runs the broadphase: `out` receives the candidate pairs (a < b
+  // by body index), sorted, and it returns true. With a skin, unless `rebuild`, it returns
+  // false and leaves `out` alone (the caller's pairs from the last run) while they still hold.
+  bool candidatePairs(const std::vector<Vec3>& x, const std::vector<Quat>& q, bool move_static,
+                      std::vector<std::pair<int, int>>& out, bool rebuild = false);
 
   // Bullet's GJK between the cores of polyhedral bodies a and b at poses (xa, qa), (xb, qb):
   // contact direction from a towards b (unit) and the distance between the cores (m). Returns
@@ -45,6 +50,7 @@ class CollisionWorld {
 
   // Bodies in the world and the size of Bullet's btScalar (8 for the float64 build).
   int objectCount() const;
+  long broadphaseRuns() const;  // how many times candidatePairs asked Bullet
   static int scalarBytes();
 
  private:

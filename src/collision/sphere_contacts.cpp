@@ -34,10 +34,14 @@ bool spherePlane(const Vec3& xa, double ra, const Vec3& m, double offset, double
 
 bool spherePolyhedron(const Vec3& xa, double ra, const PosedPolyhedron& B, double extra,
                       ContactPoint& c) {
+  const double R = ra + B.radius;
+  // A face plane farther than R + extra: so is the core, which lies behind every face (a mesh
+  // wall's long thin triangles have wide AABBs, so most of their candidate pairs end here).
+  for (size_t f = 0; f < B.normals.size(); ++f)
+    if (B.normals[f].dot(xa) - B.offsets[f] >= R + extra) return false;
   Vec3 q;
   int kind = 0, idx = 0;
   const double d = closestOnCore(B, xa, q, kind, idx);
-  const double R = ra + B.radius;
   if (d >= R + extra) return false;
   if (d <= 1e-15) {  // centre inside the core: push out through the nearest face
     c.normal = -B.normals[idx];

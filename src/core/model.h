@@ -81,8 +81,11 @@ struct Options {
   double patch_tilt_off = 0.05;       // and off above this one, blended between (rad)
   double max_overlap_fraction = 0.2;  // stop when an overlap exceeds this * particle size
   double broadphase_margin = 5e-4;    // AABB fattening for the broadphase (m)
-  double energy_guard_slack = 0.05;   // allowed relative energy gain before stopping
-  int guard_every = 100;              // steps between energy checks
+  // > 0: a Verlet list (collision_world.h): Bullet's pairs reused until a body moves half of
+  // this (m). The pairs handed on are a superset of Bullet's, the contacts the same.
+  double broadphase_skin = 0;
+  double energy_guard_slack = 0.05;  // allowed relative energy gain before stopping
+  int guard_every = 100;             // steps between energy checks
   // One contact point per pair (the deepest) instead of the full patch: the cheap model
   // that a study compares against; it lets resting faces rock.
   bool single_point = false;

@@ -1,5 +1,6 @@
 #include "core/simulator.h"
 
+#include "collision/collision_world.h"
 #include "core/step/stages.h"
 #include "core/workspace.h"
 
@@ -79,6 +80,10 @@ void Simulator::detect() {
 
 const CollideCounts& Simulator::counts() const {
   return ws_->counts;
+}
+
+long Simulator::broadphaseRuns() const {
+  return ws_->collision->broadphaseRuns();
 }
 
 const std::vector<ContactPair>& Simulator::contactPairs() const {

@@ -64,6 +64,7 @@ class Simulator {
   // Wall time per stage since the last reset (on by default).
   const Profile& profile() const { return profile_; }
   const CollideCounts& counts() const;  // since the simulator was made
+  long broadphaseRuns() const;          // times Bullet's broadphase ran (CollisionWorld)
   void resetProfile() { profile_ = Profile{}; }
   void setProfiling(bool on) { profiling_ = on; }
 

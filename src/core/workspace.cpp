@@ -24,9 +24,9 @@ std::vector<CollisionBody> collisionBodies(const Model& model) {
 }  // namespace
 
 Workspace::Workspace(const Model& model)
-    : collision(std::make_unique<CollisionWorld>(model.shapes, collisionBodies(model),
-                                                 model.cohesionReach(),
-                                                 model.options.broadphase_margin)) {
+    : collision(std::make_unique<CollisionWorld>(
+          model.shapes, collisionBodies(model), model.cohesionReach(),
+          model.options.broadphase_margin, model.options.broadphase_skin)) {
   const size_t n = model.bodies.size();
   posed_cache.resize(n);
   posed_stamp.assign(n, -1);

@@ -31,6 +31,7 @@ struct Workspace {
 
   std::unique_ptr<CollisionWorld> collision;
   std::vector<std::pair<int, int>> candidates;  // broadphase pairs (a < b)
+  std::vector<uint8_t> list_active;  // a Verlet list's (broadphase_skin): State::active then
   // Rounded polyhedron pairs close enough for a manifold, in candidate order (so by key),
   // with their contact directions (a -> b); `skipped` ones cannot touch yet (below).
   struct PolyPair {

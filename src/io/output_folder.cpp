@@ -15,7 +15,7 @@ namespace facet {
 const char* const kRunOutputs[] = {
     "summary.json",  "log.txt",      "final.facet", "final.vtp",     "final_contacts.vtp",
     "particles.pvd", "contacts.pvd", "final.vtk",   "discharge.csv", "settled.facet",
-    "movie.mp4",     "snapshots",    "frames",      nullptr};
+    "movie.mp4",     "snapshots",    "frames",      "bodies.csv",    nullptr};
 
 namespace {
 

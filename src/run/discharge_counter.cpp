@@ -19,6 +19,8 @@ DischargeCounter::DischargeCounter(const Scene& scene, const BuiltScene& built, 
       mass_(mass),
       last_z_(built.model.bodies.size(), std::numeric_limits<double>::quiet_NaN()),
       crossed_(built.model.bodies.size(), -1.0),
+      crossed_v_(built.model.bodies.size(),
+                 Vec3::Constant(std::numeric_limits<double>::quiet_NaN())),
       last_t_(now),
       passed_before_(discharged),
       passed_mass_before_(mass) {}
@@ -29,7 +31,8 @@ void DischargeCounter::sample(double t) {
 
 DischargeCounter::Verdict DischargeCounter::update(double t, const std::vector<Vec3>& x,
                                                    const std::function<bool(int)>& active,
-                                                   const std::function<void(int)>& remove) {
+                                                   const std::function<void(int)>& remove,
+                                                   const std::vector<Vec3>* v) {
   // A particle below the orifice is on its way out: the blockage clock waits for it.
   bool in_transit = false;
   remaining_ = 0;
@@ -39,15 +42,17 @@ DischargeCounter::Verdict DischargeCounter::update(double t, const std::vector<V
     const double z0 = last_z_[i];
     last_z_[i] = z;
     if (z >= 0)
-      crossed_[i] = -1;        // above the plane (again): a later crossing is the one that counts
-    else if (crossed_[i] < 0)  // crossed going down since the last update (or first seen below)
+      crossed_[i] = -1;          // above the plane (again): a later crossing is the one that counts
+    else if (crossed_[i] < 0) {  // crossed going down since the last update (or first seen below)
       crossed_[i] = z0 >= 0 && t > last_t_ ? last_t_ + (t - last_t_) * z0 / (z0 - z) : t;
+      if (v) crossed_v_[i] = (*v)[i];
+    }
     if (z < built_.exit_z) {
       remove(i);
       ++discharged_;
       mass_ += built_.model.bodies[i].mass;
       last_out_ = t;
-      passed_.push_back({crossed_[i], built_.model.bodies[i].mass});
+      passed_.push_back({crossed_[i], built_.model.bodies[i].mass, i});
       continue;
     }
     ++remaining_;
@@ -66,14 +71,18 @@ DischargeCounter::Verdict DischargeCounter::update(double t, const std::vector<V
   // with a particle or two perched over an edge of the opening, which bridge nothing. Each
   // particle at the opening covers its centre's x +- its bounding radius; an arch is a chain
   // of touching particles, whose covers join, from one edge to the other.
-  const double half = 0.5 * scene_.hopper.orifice;
+  // Without a [hopper] the opening is a round hole about the z axis: the particles over it
+  // (within its radius) and their covers projected on x, a chain across the hole's diameter.
+  const bool slot = scene_.hopper.enabled;
+  const double half = 0.5 * (slot ? scene_.hopper.orifice : scene_.discharge.orifice);
   std::vector<std::pair<double, double>> covers;
   over_ = 0;
   for (int i : built_.particles) {
     if (!active(i) || x[i].z() < 0) continue;
     const double r = built_.model.shapes[built_.model.bodies[i].shape].bounding_radius;
-    if (std::abs(x[i].x()) < half) ++over_;
-    if (std::abs(x[i].x()) < half + r) covers.emplace_back(x[i].x() - r, x[i].x() + r);
+    const double off = slot ? std::abs(x[i].x()) : std::hypot(x[i].x(), x[i].y());
+    if (off < half) ++over_;
+    if (off < half + r) covers.emplace_back(x[i].x() - r, x[i].x() + r);
   }
   std::sort(covers.begin(), covers.end());
   double reach = -half;  // the opening is bridged from its left edge up to here
@@ -98,6 +107,12 @@ std::vector<CurvePoint> DischargeCounter::curve() const {
     p.passed_fraction = built_.total_mass > 0 ? m / built_.total_mass : 0;
   }
   return c;
+}
+
+std::vector<double> DischargeCounter::crossingTimes() const {
+  std::vector<double> t(built_.model.bodies.size(), -1.0);
+  for (const Passage& p : passed_) t[p.body] = p.t - open_time_;
+  return t;
 }
 
 double DischargeCounter::firstThrough() const {

@@ -25,8 +25,10 @@ class DischargeCounter {
                    int discharged = 0, double mass = 0);
   // One pass at time t over positions x (m): each active particle below exit_z is counted
   // and `remove`d; a curve point is taken every curve_interval.
+  // With `v` (m/s), each particle's velocity at the first update below the orifice plane
+  // is kept (crossingVelocities).
   Verdict update(double t, const std::vector<Vec3>& x, const std::function<bool(int)>& active,
-                 const std::function<void(int)>& remove);
+                 const std::function<void(int)>& remove, const std::vector<Vec3>* v = nullptr);
   void sample(double t);  // a curve point at t (the last one, when the stage ends)
 
   // The curve with both clocks filled in (the "passed" columns need the removals after
@@ -34,6 +36,11 @@ class DischargeCounter {
   std::vector<CurvePoint> curve() const;
   // Time from the opening to the first crossing of a particle since removed (s), -1: none.
   double firstThrough() const;
+  // Per body: the time from the opening to its crossing of the orifice plane, for the
+  // particles this counter removed (s); -1 for the rest.
+  std::vector<double> crossingTimes() const;
+  // Per body: its velocity as it crossed (m/s), NaN where not kept.
+  const std::vector<Vec3>& crossingVelocities() const { return crossed_v_; }
   int discharged() const { return discharged_; }
   double dischargedMass() const { return mass_; }  // (kg)
   int remaining() const { return remaining_; }     // active particles at the last update
@@ -49,10 +56,12 @@ class DischargeCounter {
   std::vector<CurvePoint> curve_;
   struct Passage {
     double t, mass;  // crossing time (s), mass (kg)
+    int body;
   };
   std::vector<Passage> passed_;  // the removed particles' last downward crossings
   std::vector<double> last_z_;   // per body: z at the last update (m), NaN before
   std::vector<double> crossed_;  // per body: time of the last downward crossing, -1 if above
+  std::vector<Vec3> crossed_v_;  // per body: velocity just after it (m/s), NaN if not kept
   double last_t_ = 0;            // time of the last update (s)
   int passed_before_;            // removed before this counter started (a restart)
   double passed_mass_before_;    // (kg)

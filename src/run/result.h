@@ -71,6 +71,12 @@ struct RunResult {
   double flow_rate_passed = 0, first_through = -1, steady_after = -1;
   double flow_rate_count = 0;  // (particles/s)
   std::vector<CurvePoint> curve;
+  // Per body: time from the opening to its crossing of the orifice plane (s), -1 if it did
+  // not leave in this run's discharge stage (still in, or out before a restart's snapshot).
+  std::vector<double> crossed_at;
+  std::vector<Vec3> crossed_v;  // per body: its velocity as it crossed (m/s)
+  std::vector<Vec3> x_at_open;  // per body: its position as the gate opened (m), if it did
+  std::vector<uint8_t> active_at_open;
   std::vector<StageStat> stages;  // what each stage cost
   MeasureResult measured;         // the calibration measurement, if the scene has one
   bool ran() const;               // Complete, Blocked, Stopped or TimeLimit

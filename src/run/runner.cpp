@@ -472,6 +472,8 @@ class Runner {
       step();
     }
     r_.open_time = sim_.state().time;
+    r_.x_at_open = sim_.state().x;
+    r_.active_at_open = sim_.state().active;
     // The packing as the gate opens (after settle, or from a snapshot of it).
     if (sc_.hopper.enabled) r_.packing = measurePacking(sc_, b_, sim_);
     if (b_.gate >= 0 && sc_.open.slide) {
@@ -512,7 +514,7 @@ class Runner {
     });
     while (true) {
       const DischargeCounter::Verdict v =
-          count.update(sim_.state().time, sim_.state().x, active, remove);
+          count.update(sim_.state().time, sim_.state().x, active, remove, &sim_.state().v);
       r_.discharged = count.discharged();
       r_.discharged_mass = count.dischargedMass();
       if (sc_.hopper.enabled && !r_.flow_pattern.measured &&
@@ -556,6 +558,8 @@ class Runner {
     count.sample(sim_.state().time);
     r_.curve = count.curve();
     r_.first_through = count.firstThrough();
+    r_.crossed_at = count.crossingTimes();
+    r_.crossed_v = count.crossingVelocities();
   }
 
   // Runs for [run] duration, or until the scene's measurement has its answer.
@@ -572,13 +576,14 @@ class Runner {
     const std::string& d = opt_.out_dir;
     try {
       if (!r_.curve.empty()) writeFileAtomic(d + "/discharge.csv", dischargeCsv(r_.curve));
+      writeFileAtomic(d + "/bodies.csv", bodiesCsv(b_, r_));
       writeSnapshot(d + "/final.facet", b_.model, sim_.state(), snapshotInfo());
       if (sc_.output.vtk) writeParaView(d + "/final", b_, sim_);
       writeFileAtomic(d + "/summary.json", summaryJson(sc_, r_));
       say("outputs in " + d + "/: summary.json, log.txt, final.facet" +
           std::string(sc_.output.vtk ? ", final.vtp, final_contacts.vtp" : "") +
           std::string(sc_.output.vtk && snapshots_.count() ? ", particles.pvd, contacts.pvd" : "") +
-          (r_.curve.empty() ? "" : ", discharge.csv") +
+          (r_.curve.empty() ? "" : ", discharge.csv") + ", bodies.csv" +
           (r_.settle_end >= 0 ? ", settled.facet" : "") +
           (snapshots_.count() ? ", snapshots/" : ""));
       writeFileAtomic(d + "/log.txt", log_);

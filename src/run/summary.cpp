@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "scene/scene.h"
+
 namespace facet {
 
 std::string summaryJson(const Scene& sc, const RunResult& r) {
@@ -107,6 +109,36 @@ std::string dischargeCsv(const std::vector<CurvePoint>& curve) {
   for (const CurvePoint& p : curve)
     c << p.t << "," << p.particles << "," << p.mass << "," << p.fraction << "," << p.passed << ","
       << p.passed_mass << "," << p.passed_fraction << "\n";
+  return c.str();
+}
+
+std::string bodiesCsv(const BuiltScene& b, const RunResult& r) {
+  std::ostringstream c;
+  c << "body,set,mass_kg,volume_m3,equivalent_diameter_m,x_at_open_m,y_at_open_m,z_at_open_m,"
+       "crossed_orifice_s,vx_crossing_m_s,vy_crossing_m_s,vz_crossing_m_s\n";
+  c << std::setprecision(9);
+  const size_t n = b.model.bodies.size();
+  for (int i : b.particles) {
+    const Body& body = b.model.bodies[i];
+    const Shape& s = b.model.shapes[body.shape];
+    c << i << "," << s.name << "," << body.mass << "," << s.volume << ","
+      << std::cbrt(6 * s.volume / kPi);
+    const bool was_in =
+        r.x_at_open.size() == n && r.active_at_open.size() == n && r.active_at_open[i];
+    for (int k = 0; k < 3; ++k) {
+      c << ",";
+      if (was_in) c << r.x_at_open[i][k];
+    }
+    const bool out = r.crossed_at.size() == n && r.crossed_at[i] >= 0;
+    c << ",";
+    if (out) c << r.crossed_at[i];
+    for (int k = 0; k < 3; ++k) {
+      c << ",";
+      if (out && r.crossed_v.size() == n && std::isfinite(r.crossed_v[i][k]))
+        c << r.crossed_v[i][k];
+    }
+    c << "\n";
+  }
   return c.str();
 }
 

@@ -15,7 +15,8 @@ namespace {
 
 // The fastest impact the scene expects: a particle's start speed (a set's velocity, the
 // fill's speed) plus the fall from where it starts (the fill region's top, or its position)
-// to the lowest floor (the hopper's gate at z = 0, or an upward-facing plane wall),
+// to the lowest floor (the hopper's gate at z = 0, a [[wall]] gate, or an upward-facing plane
+// wall),
 // sqrt(v0^2 + 2 g H); at least 1 m/s, the speed the time step assumed before.
 void expectImpacts(const Scene& sc, BuiltScene& out) {
   const Vec3 gvec = out.model.options.gravity;
@@ -23,6 +24,8 @@ void expectImpacts(const Scene& sc, BuiltScene& out) {
   const Vec3 up = g > 0 ? Vec3(-gvec / g) : Vec3::UnitZ();
   double floor = 1e300;
   if (sc.hopper.enabled) floor = 0;
+  for (const WallSpec& w : sc.walls)
+    if (w.gate) floor = std::min(floor, 0.0);  // a gate's top is the orifice plane z = 0
   for (const WallSpec& w : sc.walls)
     if (w.type == WallSpec::Plane && w.normal.normalized().dot(up) > 0.7)
       floor = std::min(floor, w.point.dot(up));
@@ -50,6 +53,18 @@ void expectImpacts(const Scene& sc, BuiltScene& out) {
   }
   out.impact_speed = std::max(1.0, best);
   out.impact_from = best >= 1.0 ? from : "at least 1 m/s (" + from + ")";
+}
+
+// The orifice's gate (the [hopper]'s, or a [[wall]] with gate = true): a sliding gate is
+// kinematic, still until the open stage starts it (runner.cpp sets t_start and t_end).
+void makeGate(const Scene& sc, int body, BuiltScene& out) {
+  out.gate = body;
+  if (!sc.open.slide) return;
+  Body& g = out.model.bodies[body];
+  g.mobility = Mobility::Kinematic;
+  g.motion.type = Motion::Linear;
+  g.motion.velocity = sc.open.speed * sc.open.direction;
+  g.motion.t_start = g.motion.t_end = 1e300;
 }
 
 }  // namespace
@@ -139,18 +154,8 @@ void buildScene(const Scene& sc, BuiltScene& out) {
     for (size_t k = 0; k < walls.pieces.size(); ++k) {
       const HopperWalls::Piece& p = walls.pieces[k];
       const int body = m.addWall(shape[p.shape], mat, p.x, p.q);
-      if (static_cast<int>(k) == walls.gate) {
-        out.gate = body;
-        if (sc.open.slide) {
-          // Still until the open stage starts it (runner.cpp sets t_start and t_end).
-          m.bodies[body].mobility = Mobility::Kinematic;
-          m.bodies[body].motion.type = Motion::Linear;
-          m.bodies[body].motion.velocity = sc.open.speed * sc.open.direction;
-          m.bodies[body].motion.t_start = m.bodies[body].motion.t_end = 1e300;
-        }
-      }
+      if (static_cast<int>(k) == walls.gate) makeGate(sc, body, out);
     }
-    out.exit_z = -sc.discharge.exit_depth - maxBound;
   }
   for (const WallSpec& w : sc.walls) {
     const int mat = m.materialIndex(w.material);
@@ -163,9 +168,28 @@ void buildScene(const Scene& sc, BuiltScene& out) {
       return b;
     };
     if (w.type == WallSpec::Plane) {
-      add(m.addShape(makePlane(w.name)), w.point, Quat::FromTwoVectors(Vec3::UnitZ(), w.normal));
+      const int b = add(m.addShape(makePlane(w.name)), w.point,
+                        Quat::FromTwoVectors(Vec3::UnitZ(), w.normal));
+      if (w.gate) {
+        if (w.normal.z() < 1 - 1e-9 || std::abs(w.point.z()) > 1e-9)
+          throw SceneError(sc.path + ": [[wall]] '" + w.name +
+                           "' (gate = true): a gate plane is the orifice plane z = 0 facing up "
+                           "(point [x, y, 0], normal [0, 0, 1]); it has point z = " +
+                           fmt("%.6g", w.point.z()) +
+                           " m, normal z = " + fmt("%.6g", w.normal.z()));
+        makeGate(sc, b, out);
+      }
     } else if (w.type == WallSpec::Box) {
-      add(m.addShape(makeBox(w.half_extents, w.name)), w.point, q);
+      const int b = add(m.addShape(makeBox(w.half_extents, w.name)), w.point, q);
+      if (w.gate) {
+        const double top = w.point.z() + extentAlong(m.shapes[m.bodies[b].shape], q, Vec3::UnitZ());
+        if (std::abs(top) > 1e-9)
+          throw SceneError(sc.path + ": [[wall]] '" + w.name +
+                           "' (gate = true): a gate's top is the orifice plane z = 0; this box's "
+                           "top is at z = " +
+                           fmt("%.6g", top) + " m");
+        makeGate(sc, b, out);
+      }
     } else {
       TriangleMesh tm;
       try {
@@ -192,6 +216,7 @@ void buildScene(const Scene& sc, BuiltScene& out) {
       m.addMeshTopology(bodies, tris);
     }
   }
+  if (out.gate >= 0) out.exit_z = -sc.discharge.exit_depth - maxBound;
   out.set_of.assign(m.bodies.size(), -1);
   for (size_t k = 0; k < out.particles.size(); ++k)
     out.set_of[out.particles[k]] = sequence[k].first;

@@ -119,7 +119,8 @@ class TableReader {
     if (const toml::table* t = subTable(root, "method", f)) {
       Reader r(*t, "method", f);
       r.known({"patch_law", "friction", "max_overlap_fraction", "broadphase_margin",
-               "contact_points", "allow_unstable", "max_step_fraction", "manifold", "sharp_law"});
+               "broadphase_skin", "contact_points", "allow_unstable", "max_step_fraction",
+               "manifold", "sharp_law"});
       sc.options.sharp_law = r.text("sharp_law", "volume", {"volume", "points"}) == "volume"
                                  ? SharpLaw::Volume
                                  : SharpLaw::Points;
@@ -141,6 +142,7 @@ class TableReader {
       sc.options.max_overlap_fraction =
           r.number("max_overlap_fraction", 0.2, "(of the particle size)", Reader::Positive);
       sc.options.broadphase_margin = r.number("broadphase_margin", 5e-4, "m", Reader::Positive);
+      sc.options.broadphase_skin = r.number("broadphase_skin", 0, "m", Reader::NonNegative);
       r.done();
     } else {
       sc.options.patch_law = PatchLaw::Area;
@@ -151,8 +153,8 @@ class TableReader {
   void materials() {
     for (const toml::table* t : tableArray(root, "material", f)) {
       Reader r(*t, "material", f);
-      r.known({"name", "density", "kn", "kt_over_kn", "youngs", "poisson", "restitution",
-               "friction", "rolling", "cohesion_force", "cohesion_distance"});
+      r.known({"name", "density", "kn", "kt_over_kn", "youngs", "shear_modulus", "poisson",
+               "restitution", "friction", "rolling", "cohesion_force", "cohesion_distance"});
       Material m;
       m.name = r.text("name", "");
       if (m.name.empty()) r.fail("name", "every material needs a name");
@@ -164,6 +166,11 @@ class TableReader {
       m.youngs = r.number("youngs", 0, "Pa", Reader::NonNegative);
       m.poisson = r.number("poisson", 0.3, "(-)", Reader::NonNegative);
       if (!(m.poisson < 0.5)) r.fail("poisson", "expected a Poisson ratio in [0, 0.5)");
+      // As papers print it (EDEM takes G): Young's modulus E = 2 G (1 + nu).
+      if (r.has("shear_modulus")) {
+        if (r.has("youngs")) r.fail("shear_modulus", "give youngs or shear_modulus (Pa), not both");
+        m.youngs = 2 * (1 + m.poisson) * r.number("shear_modulus", 0, "Pa", Reader::Positive);
+      }
       m.restitution = r.required("restitution", "(-)", Reader::Fraction);
       m.friction = r.required("friction", "(-)", Reader::NonNegative);
       m.rolling = r.number("rolling", 0, "(-)", Reader::NonNegative);
@@ -324,7 +331,7 @@ class TableReader {
     for (const toml::table* t : tableArray(root, "wall", f)) {
       Reader r(*t, "wall", f);
       r.known({"name", "type", "point", "normal", "center", "half_extents", "axis", "angle", "file",
-               "unit_scale", "position", "material", "motion"});
+               "unit_scale", "position", "material", "motion", "gate"});
       WallSpec w;
       const std::string type = r.text("type", "", {"plane", "box", "mesh"});
       if (type.empty()) r.fail("type", "missing; expected \"plane\", \"box\" or \"mesh\"");
@@ -357,6 +364,16 @@ class TableReader {
       if (const toml::node* n = r.get("motion")) {
         if (!n->is_table()) r.fail("motion", "expected a table { type = ... }");
         w.motion = readMotion(Reader(*n->as_table(), "wall.motion", f));
+      }
+      w.gate = r.flag("gate", false);
+      if (w.gate) {
+        if (w.type == WallSpec::Mesh)
+          r.fail("gate", "a gate is a \"plane\" or a \"box\" wall, not a mesh");
+        if (sc.hopper.enabled) r.fail("gate", "the [hopper] has its own gate");
+        if (w.motion.type != Motion::None)
+          r.fail("gate", "a gate does not move before the \"open\" stage: drop its motion");
+        for (const WallSpec& other : sc.walls)
+          if (other.gate) r.fail("gate", "a second gate: '" + other.name + "' is one already");
       }
       r.done();
       sc.walls.push_back(w);
@@ -413,10 +430,15 @@ class TableReader {
       if (!sc.open.slide && (r.has("speed") || r.has("direction")))
         r.fail(r.has("speed") ? "speed" : "direction", "applies to gate = \"slide\" only");
     });
-    table("discharge", {"max_time", "blocked_after", "exit_depth"}, [&](Reader& r) {
+    table("discharge", {"max_time", "blocked_after", "exit_depth", "orifice"}, [&](Reader& r) {
       sc.discharge.max_time = r.number("max_time", 10, "s", Reader::Positive);
       sc.discharge.blocked_after = r.number("blocked_after", 1, "s", Reader::Positive);
       sc.discharge.exit_depth = r.number("exit_depth", 0.05, "m", Reader::Positive);
+      if (r.has("orifice")) {
+        if (sc.hopper.enabled) r.fail("orifice", "the [hopper] gives the orifice; drop this key");
+        sc.discharge.orifice =
+            r.number("orifice", 0, "m (the round opening's diameter)", Reader::Positive);
+      }
     });
     table("run", {"duration"},
           [&](Reader& r) { sc.run.duration = r.number("duration", 1, "s", Reader::Positive); });
@@ -431,7 +453,7 @@ class TableReader {
   void render() {
     table("render",
           {"fps", "movie_fps", "camera", "color", "speed_max", "width", "height", "frames",
-           "distance", "fov", "eye", "target", "half_height"},
+           "distance", "fov", "eye", "target", "half_height", "walls"},
           [&](Reader& r) {
             Scene::Render& v = sc.render;
             v.fps = r.number("fps", 0, "frames per simulated second", Reader::NonNegative);
@@ -459,6 +481,7 @@ class TableReader {
             if (v.custom_view && (v.eye - v.target).norm() <= 0)
               r.fail("eye", "expected an eye away from the target");
             v.half_height = r.number("half_height", 0, "m", Reader::NonNegative);
+            v.walls = r.text("walls", "solid", {"solid", "cut", "transparent"});
           });
   }
 

@@ -127,10 +127,22 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
       throw SceneError(f + ": [[particles]] '" + p.name +
                        "' has no positions and the stages have no \"fill\": give positions = "
                        "[[x, y, z], ...] (m) or add \"fill\" to [scene] stages");
+  const WallSpec* gate = nullptr;
+  for (const WallSpec& w : sc.walls)
+    if (w.gate) gate = &w;
   for (StageKind s : sc.stages)
-    if ((s == StageKind::Open || s == StageKind::Discharge) && !sc.hopper.enabled)
+    if ((s == StageKind::Open || s == StageKind::Discharge) && !sc.hopper.enabled && !gate)
       throw SceneError(f + ": stage \"" + stageName(s) +
-                       "\" needs a [hopper] (its gate and orifice)");
+                       "\" needs a [hopper] (its gate and orifice) or a [[wall]] with gate = true");
+  if (gate && sc.runs(StageKind::Discharge) && !(sc.discharge.orifice > 0))
+    throw SceneError(f + ": [discharge] orifice: missing; a scene whose gate is a [[wall]] ('" +
+                     gate->name +
+                     "') needs the opening's diameter (m), to tell an arch over it from dead "
+                     "zones beside it");
+  if (gate && sc.open.slide && gate->type != WallSpec::Box)
+    throw SceneError(f + ": [open] gate = \"slide\": the gate '" + gate->name +
+                     "' is a plane, which has no edge to slide past the orifice; make it a box "
+                     "or use gate = \"instant\"");
   if (sc.particles.empty()) throw SceneError(f + ": the scene has no [[particles]]");
   return sc;
 }

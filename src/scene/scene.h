@@ -74,6 +74,9 @@ struct WallSpec {
   double unit_scale = 1;             // Mesh
   std::string material;
   Motion motion;
+  // The orifice's gate in a scene without a [hopper] (a plane or box whose top is the orifice
+  // plane z = 0): removed, or slid out (a box), by the "open" stage.
+  bool gate = false;
 };
 
 struct Scene {
@@ -126,6 +129,9 @@ struct Scene {
     double max_time = 10;      // (s)
     double blocked_after = 1;  // no particle out for this long = blocked (s)
     double exit_depth = 0.05;  // particles this far below the orifice are out (m)
+    // The opening's width (m), for telling an arch over it from dead zones beside it: the
+    // [hopper]'s slot along x, or without one a round hole of this diameter about the z axis.
+    double orifice = 0;
   } discharge;
   struct Run {
     double duration = 1;  // (s), the plain "run" stage
@@ -148,6 +154,9 @@ struct Scene {
     bool custom_view = false;        // eye and target given: they replace the preset's
     Vec3 eye = Vec3::Zero(), target = Vec3::Zero();  // (m)
     double half_height = 0;  // orthographic half height (m), 0 = the preset's
+    // How walls other than planes are drawn: "solid"; "cut", the pieces between the camera
+    // and its target left out (a hopper cut open along the view); "transparent", tinted glass.
+    std::string walls = "solid";
   } render;
   MeasureSpec measure;                 // a calibration measurement ([measure]), if any
   std::vector<std::string> overrides;  // the --set assignments applied, for the log

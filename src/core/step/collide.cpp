@@ -216,8 +216,43 @@ void poseBodies(const Model& model, const State& state, Workspace& ws) {
       ws.posed(model, state, static_cast<int>(i));
 }
 
-void broadphase(const State& state, Workspace& ws) {
-  ws.collision->candidatePairs(state.x, state.q, state.step == 0, ws.candidates);
+// Whether a candidate pair found at a Verlet list's rebuild could come within reach before
+// the next one: each dynamic body moves less than skin / 2 until then (collision_world.h),
+// so two particles whose bounding spheres are farther apart than reach + skin, or a particle
+// whose bounding sphere is that far from a still wall's polyhedron, cannot.
+bool mayTouch(const Model& model, const State& state, Workspace& ws, int a, int b) {
+  if (!state.active[a] || !state.active[b]) return false;  // a change of these rebuilds
+  const Body& ba = model.bodies[a];
+  const Body& bb = model.bodies[b];
+  const Shape& sa = model.shapes[ba.shape];
+  const Shape& sb = model.shapes[bb.shape];
+  const double margin = model.cohesionReach() + model.options.broadphase_skin;
+  if (ba.mobility == Mobility::Dynamic && bb.mobility == Mobility::Dynamic)
+    return (state.x[a] - state.x[b]).norm() < sa.bounding_radius + sb.bounding_radius + margin;
+  const bool wall_b = bb.mobility == Mobility::Static;
+  const int p = wall_b ? a : b, w = wall_b ? b : a;
+  if (model.bodies[w].mobility != Mobility::Static ||
+      model.shapes[model.bodies[w].shape].type != ShapeType::Polyhedron)
+    return true;
+  const Shape& sp = model.shapes[model.bodies[p].shape];
+  const PosedPolyhedron& W = ws.posed(model, state, w);
+  Vec3 q;
+  int kind, index;
+  return closestOnCore(W, state.x[p], q, kind, index) < sp.bounding_radius + W.radius + margin;
+}
+
+void broadphase(const Model& model, const State& state, Workspace& ws) {
+  const bool skin = model.options.broadphase_skin > 0;
+  // A Verlet list is rebuilt when a body is activated or removed as well as when one moves.
+  const bool changed = skin && ws.list_active != state.active;
+  if (!ws.collision->candidatePairs(state.x, state.q, state.step == 0, ws.candidates, changed))
+    return;
+  if (!skin) return;
+  ws.list_active = state.active;
+  size_t kept = 0;
+  for (const auto& [a, b] : ws.candidates)
+    if (mayTouch(model, state, ws, a, b)) ws.candidates[kept++] = {a, b};
+  ws.candidates.resize(kept);
 }
 
 // Adds to each body's travel a bound on how far any of its points moved since the last
@@ -680,7 +715,7 @@ void collide(const Model& model, State& state, Workspace& ws, Profile* profile) 
   ws.points.clear();
   {
     StageTimer t(profile, Stage::Broadphase);
-    broadphase(state, ws);
+    broadphase(model, state, ws);
     updateTravel(model, state, ws);
   }
   {

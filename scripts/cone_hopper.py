@@ -1,0 +1,247 @@
+#!/usr/bin/python3
+"""What seeds.md study 4 reported, measured on a run of scenes/cone_hopper_spheres.toml: the
+mass flow rate, the distributions of particle diameter and of velocity over time during the
+discharge (of the particles leaving and of those still in the hopper), the velocities at
+the exit zone, and whether the flow is mass flow or funnel flow.
+
+    scripts/cone_hopper.py RUN_DIR --out PREFIX [--windows 4] [--label TEXT]
+
+RUN_DIR is a `facet run` output folder of the scene (summary.json, discharge.csv,
+bodies.csv, and snapshots/ for the in-hopper measures: the scene's snapshot_interval).
+Writes PREFIX.csv (one row per time window), PREFIX_summary.json, and the charts
+PREFIX_diameters.png, PREFIX_velocities.png.
+
+Time windows: the discharge from opening to the last particle out, cut into --windows
+parts of equal time. In each:
+  leaving      the particles that crossed the orifice plane in it (bodies.csv: their
+               diameters, and their velocities as they crossed it)
+  in hopper    the particles above the orifice plane in the snapshots taken in it (their
+               diameters; their speeds)
+  exit zone    the particles of those snapshots within one orifice diameter above the
+               orifice, inside the cone (their speeds)
+Mass or funnel flow, two indicators, both taken in the snapshots between 30 and 70 % of the
+mass out: the wall band's mean speed (centres within 1.5 mean diameters of the cone's
+surface) against the axis band's (within 1.5 mean diameters of the axis), at the same
+heights; and the stagnant share, the particles in the hopper slower than 5 % of the axis
+band's mean speed. Mass flow: every particle moves (a ratio of order one, no stagnant
+share); funnel flow: a channel over the orifice, the wall band at rest. Also the order of
+leaving: the rank correlation of the height at opening with the time out (mass flow comes
+down in layers: close to 1).
+(Debian's /usr/bin/python3 with python3-numpy and python3-matplotlib.)"""
+import argparse
+import csv
+import glob
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from velocity_field import read_snapshot  # noqa: E402
+
+# The hopper of the scene (scripts/cone_hopper_mesh.py): orifice, inner diameter, half-angle.
+ORIFICE, DIAMETER, HALF_ANGLE = 0.04, 0.17, math.radians(30)
+CONE_TOP = (DIAMETER - ORIFICE) / 2 / math.tan(HALF_ANGLE)
+
+
+def fail(msg):
+    sys.exit(f"cone_hopper: error: {msg}")
+
+
+def wall_radius(z):
+    """The hopper's inner radius at height z (m)."""
+    return np.where(z < CONE_TOP, ORIFICE / 2 + z * math.tan(HALF_ANGLE), DIAMETER / 2)
+
+
+def read_bodies(run):
+    path = os.path.join(run, "bodies.csv")
+    if not os.path.exists(path):
+        fail(f"{path}: missing (a run of facet older than bodies.csv?)")
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    num = lambda r, k: float(r[k]) if r[k] != "" else math.nan  # noqa: E731
+    return {
+        "body": np.array([int(r["body"]) for r in rows]),
+        "d": np.array([float(r["equivalent_diameter_m"]) for r in rows]),
+        "z0": np.array([num(r, "z_at_open_m") for r in rows]),
+        "t": np.array([num(r, "crossed_orifice_s") for r in rows]),
+        "v": np.array([[num(r, k) for k in ("vx_crossing_m_s", "vy_crossing_m_s",
+                                            "vz_crossing_m_s")] for r in rows]),
+    }
+
+
+def rank(a):
+    r = np.empty(len(a))
+    r[np.argsort(a, kind="stable")] = np.arange(len(a))
+    return r
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("run")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--windows", type=int, default=4)
+    ap.add_argument("--label", default="")
+    a = ap.parse_args()
+    with open(os.path.join(a.run, "summary.json")) as f:
+        summary = json.load(f)
+    if summary.get("open_time_s") is None:
+        fail(f"{a.run}: the run never opened the gate")
+    t_open = summary["open_time_s"]
+    B = read_bodies(a.run)
+    left = np.isfinite(B["t"])
+    if left.sum() < 10:
+        fail(f"{a.run}: only {left.sum()} particles left; nothing to measure")
+    d_of = dict(zip(B["body"], B["d"]))
+    mean_d = float(np.mean(B["d"]))
+    t_end = float(np.max(B["t"][left]))
+    edges = np.linspace(0, t_end, a.windows + 1)
+    sizes = np.unique(np.round(B["d"], 9))
+
+    # Snapshots after opening: time since opening, and (body, position, velocity) of those in.
+    snaps = []
+    for p in sorted(glob.glob(os.path.join(a.run, "snapshots", "*.facet"))):
+        t, rows = read_snapshot(p)
+        if t < t_open - 1e-9:
+            continue
+        ids = rows[:, 0].astype(int)
+        keep = (rows[:, 1] > 0) & np.isin(ids, B["body"]) & (rows[:, 4] > 0)
+        snaps.append((t - t_open, ids[keep], rows[keep, 2:5], rows[keep, 9:12]))
+    curve = np.genfromtxt(os.path.join(a.run, "discharge.csv"), delimiter=",", names=True)
+    frac_at = lambda t: float(np.interp(t, curve["time_since_open_s"],  # noqa: E731
+                                        curve["fraction_discharged"]))
+
+    windows = []
+    for k in range(a.windows):
+        lo, hi = edges[k], edges[k + 1]
+        out = left & (B["t"] >= lo) & ((B["t"] < hi) | (k == a.windows - 1))
+        vcross = np.linalg.norm(B["v"][out], axis=1)
+        in_d, in_speed, exit_speed = [], [], []
+        for t, ids, x, v in snaps:
+            if not (lo <= t < hi):
+                continue
+            sp = np.linalg.norm(v, axis=1)
+            in_d += [d_of[i] for i in ids]
+            in_speed += list(sp)
+            r = np.hypot(x[:, 0], x[:, 1])
+            zone = (x[:, 2] < ORIFICE) & (r < wall_radius(x[:, 2]))
+            exit_speed += list(sp[zone])
+        row = {"window": k + 1, "from_s": lo, "to_s": hi, "leaving": int(out.sum()),
+               "leaving_mean_diameter_mm": 1e3 * float(np.mean(B["d"][out])) if out.any() else None,
+               "leaving_speed_mean_m_s": float(np.mean(vcross)) if out.any() else None,
+               "leaving_speed_p90_m_s": float(np.percentile(vcross, 90)) if out.any() else None,
+               "in_hopper_samples": len(in_d),
+               "in_hopper_mean_diameter_mm": 1e3 * float(np.mean(in_d)) if in_d else None,
+               "in_hopper_speed_mean_m_s": float(np.mean(in_speed)) if in_speed else None,
+               "exit_zone_speed_mean_m_s": float(np.mean(exit_speed)) if exit_speed else None}
+        for s in sizes:
+            row[f"leaving_share_d{1e3 * s:.1f}mm"] = (
+                float(np.mean(np.isclose(B["d"][out], s))) if out.any() else None)
+            row[f"in_hopper_share_d{1e3 * s:.1f}mm"] = (
+                float(np.mean(np.isclose(in_d, s))) if in_d else None)
+        row["_leaving_speeds"], row["_in_speeds"], row["_exit_speeds"] = vcross, in_speed, exit_speed
+        windows.append(row)
+
+    # Mass or funnel flow, between 30 and 70 % of the mass out.
+    wall_s, axis_s, stagnant, samples = [], [], 0, 0
+    mid = [(t, ids, x, v) for t, ids, x, v in snaps if 0.3 <= frac_at(t) <= 0.7]
+    for t, ids, x, v in mid:
+        sp = np.linalg.norm(v, axis=1)
+        r = np.hypot(x[:, 0], x[:, 1])
+        z = x[:, 2]
+        # The wall's distance along its normal (the cone's: (R(z) - r) cos(alpha)).
+        to_wall = np.where(z < CONE_TOP, (wall_radius(z) - r) * math.cos(HALF_ANGLE),
+                           DIAMETER / 2 - r)
+        band = (z > ORIFICE) & (z < CONE_TOP)
+        wall = band & (to_wall < 1.5 * mean_d)
+        axis = band & (r < 1.5 * mean_d)
+        wall_s += list(sp[wall])
+        axis_s += list(sp[axis])
+        if axis.any():
+            stagnant += int(np.sum(sp < 0.05 * np.mean(sp[axis])))
+            samples += len(sp)
+    leave_order = left & np.isfinite(B["z0"])
+    rho = float(np.corrcoef(rank(B["z0"][leave_order]), rank(B["t"][leave_order]))[0, 1])
+    ratio = float(np.mean(wall_s) / np.mean(axis_s)) if wall_s and axis_s else None
+    stag = stagnant / samples if samples else None
+    verdict = None
+    if ratio is not None:
+        verdict = "mass flow" if ratio > 0.3 and stag < 0.05 else "funnel flow"
+    result = {
+        "run": os.path.abspath(a.run), "label": a.label,
+        "flow_rate_kg_per_s": summary.get("flow_rate_kg_per_s"),
+        "flow_rate_past_orifice_kg_per_s": summary.get("flow_rate_past_orifice_kg_per_s"),
+        "status": summary.get("status"), "particles_out": int(left.sum()),
+        "discharge_time_s": t_end, "snapshots_after_opening": len(snaps),
+        "mean_diameter_mm": 1e3 * mean_d,
+        "wall_band_speed_m_s": float(np.mean(wall_s)) if wall_s else None,
+        "axis_band_speed_m_s": float(np.mean(axis_s)) if axis_s else None,
+        "wall_to_axis_speed_ratio": ratio, "stagnant_share": stag,
+        "mid_discharge_snapshots": len(mid),
+        "rank_correlation_height_vs_time_out": rho, "flow_pattern": verdict,
+        "windows": [{k: v for k, v in w.items() if not k.startswith("_")} for w in windows],
+    }
+    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
+    with open(a.out + "_summary.json.partial", "w") as f:
+        json.dump(result, f, indent=2)
+    os.replace(a.out + "_summary.json.partial", a.out + "_summary.json")
+    keys = [k for k in windows[0] if not k.startswith("_")]
+    with open(a.out + ".csv.partial", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for row in windows:
+            w.writerow({k: ("" if row[k] is None else row[k]) for k in keys})
+    os.replace(a.out + ".csv.partial", a.out + ".csv")
+
+    title = a.label or summary.get("scene", "")
+    # Diameters: the share of each size among the particles leaving, and among those in.
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    mids = 0.5 * (edges[:-1] + edges[1:])
+    for ax, kind in zip(axes, ("leaving", "in_hopper")):
+        for s in sizes:
+            ys = [w[f"{kind}_share_d{1e3 * s:.1f}mm"] for w in windows]
+            ax.plot(mids, [np.nan if y is None else y for y in ys], "o-",
+                    label=f"d = {1e3 * s:.0f} mm")
+        ax.axhline(1 / len(sizes), color="0.6", lw=0.8, ls="--")
+        ax.set_xlabel("time since opening (s), window centres")
+        ax.set_title("leaving through the orifice" if kind == "leaving" else "still in the hopper")
+    axes[0].set_ylabel("share by number")
+    axes[1].legend(fontsize=8)
+    fig.suptitle(f"{title}: particle diameters during discharge (dashed: the fill's equal shares)",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(a.out + "_diameters.png", dpi=110)
+    plt.close(fig)
+    # Velocities: histograms per window, of the particles in, at the exit zone, crossing.
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
+    for ax, key, name in zip(axes, ("_in_speeds", "_exit_speeds", "_leaving_speeds"),
+                             ("in the hopper", "in the exit zone (< 4 cm above the orifice)",
+                              "crossing the orifice plane")):
+        top = max([np.percentile(w[key], 99) for w in windows if len(w[key])] + [0.1])
+        bins = np.linspace(0, top, 30)
+        for w in windows:
+            if len(w[key]):
+                ax.hist(w[key], bins=bins, histtype="step", density=True,
+                        label=f"{w['from_s']:.2f}-{w['to_s']:.2f} s")
+        ax.set_xlabel("speed (m/s)")
+        ax.set_title(name, fontsize=10)
+    axes[0].set_ylabel("probability density (1/(m/s))")
+    axes[0].set_yscale("log")
+    axes[2].legend(fontsize=8, title="since opening")
+    fig.suptitle(f"{title}: speed distributions over time", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(a.out + "_velocities.png", dpi=110)
+    plt.close(fig)
+    print(f"cone_hopper: {left.sum()} out in {t_end:.3f} s, flow {result['flow_rate_kg_per_s']} "
+          f"kg/s; wall/axis speed {ratio}, stagnant {stag}, rank correlation {rho:.3f}: "
+          f"{verdict}; wrote {a.out}.csv, _summary.json, _diameters.png, _velocities.png")
+
+
+if __name__ == "__main__":
+    main()
