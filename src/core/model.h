@@ -82,8 +82,9 @@ struct Options {
   double max_overlap_fraction = 0.2;  // stop when an overlap exceeds this * particle size
   double broadphase_margin = 5e-4;    // AABB fattening for the broadphase (m)
   // > 0: a Verlet list (collision_world.h): Bullet's pairs reused until a body moves half of
-  // this (m). The pairs handed on are a superset of Bullet's, the contacts the same.
-  double broadphase_skin = 0;
+  // this (m), the same contacts; 0: Bullet every step; < 0 (default): a tenth of the smallest
+  // particle's bounding radius.
+  double broadphase_skin = -1;
   double energy_guard_slack = 0.05;  // allowed relative energy gain before stopping
   int guard_every = 100;             // steps between energy checks
   // One contact point per pair (the deepest) instead of the full patch: the cheap model

@@ -1,5 +1,7 @@
 #include "core/workspace.h"
 
+#include <algorithm>
+
 #include "collision/collision_world.h"
 #include "core/model.h"
 #include "core/state.h"
@@ -21,12 +23,26 @@ std::vector<CollisionBody> collisionBodies(const Model& model) {
   return out;
 }
 
+// The Verlet list's skin (m): the option's, or if it is negative (auto) a tenth of the
+// smallest particle's bounding radius.
+double skinOf(const Model& model) {
+  if (model.options.broadphase_skin >= 0) return model.options.broadphase_skin;
+  double r = 0;
+  for (const Body& b : model.bodies)
+    if (b.mobility == Mobility::Dynamic) {
+      const double rb = model.shapes[b.shape].bounding_radius;
+      r = r > 0 ? std::min(r, rb) : rb;
+    }
+  return 0.1 * r;
+}
+
 }  // namespace
 
 Workspace::Workspace(const Model& model)
-    : collision(std::make_unique<CollisionWorld>(
-          model.shapes, collisionBodies(model), model.cohesionReach(),
-          model.options.broadphase_margin, model.options.broadphase_skin)) {
+    : skin(skinOf(model)),
+      collision(std::make_unique<CollisionWorld>(model.shapes, collisionBodies(model),
+                                                 model.cohesionReach(),
+                                                 model.options.broadphase_margin, skin)) {
   const size_t n = model.bodies.size();
   posed_cache.resize(n);
   posed_stamp.assign(n, -1);

@@ -29,6 +29,7 @@ struct Workspace {
   // static walls).
   const PosedPolyhedron& posed(const Model& model, const State& state, int i);
 
+  double skin;  // the Verlet list's (m), 0: none (Options::broadphase_skin, auto resolved)
   std::unique_ptr<CollisionWorld> collision;
   std::vector<std::pair<int, int>> candidates;  // broadphase pairs (a < b)
   std::vector<uint8_t> list_active;  // a Verlet list's (broadphase_skin): State::active then

@@ -142,7 +142,9 @@ class TableReader {
       sc.options.max_overlap_fraction =
           r.number("max_overlap_fraction", 0.2, "(of the particle size)", Reader::Positive);
       sc.options.broadphase_margin = r.number("broadphase_margin", 5e-4, "m", Reader::Positive);
-      sc.options.broadphase_skin = r.number("broadphase_skin", 0, "m", Reader::NonNegative);
+      if (r.has("broadphase_skin"))
+        sc.options.broadphase_skin =
+            r.number("broadphase_skin", 0, "m (0: off)", Reader::NonNegative);
       r.done();
     } else {
       sc.options.patch_law = PatchLaw::Area;

@@ -226,7 +226,7 @@ bool mayTouch(const Model& model, const State& state, Workspace& ws, int a, int 
   const Body& bb = model.bodies[b];
   const Shape& sa = model.shapes[ba.shape];
   const Shape& sb = model.shapes[bb.shape];
-  const double margin = model.cohesionReach() + model.options.broadphase_skin;
+  const double margin = model.cohesionReach() + ws.skin;
   if (ba.mobility == Mobility::Dynamic && bb.mobility == Mobility::Dynamic)
     return (state.x[a] - state.x[b]).norm() < sa.bounding_radius + sb.bounding_radius + margin;
   const bool wall_b = bb.mobility == Mobility::Static;
@@ -242,7 +242,7 @@ bool mayTouch(const Model& model, const State& state, Workspace& ws, int a, int 
 }
 
 void broadphase(const Model& model, const State& state, Workspace& ws) {
-  const bool skin = model.options.broadphase_skin > 0;
+  const bool skin = ws.skin > 0;
   // A Verlet list is rebuilt when a body is activated or removed as well as when one moves.
   const bool changed = skin && ws.list_active != state.active;
   if (!ws.collision->candidatePairs(state.x, state.q, state.step == 0, ws.candidates, changed))
@@ -314,6 +314,19 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
       if ((state.x[a] - state.x[b]).squaredNorm() >= r * r) continue;
     }
     if (sa.type == ShapeType::Polyhedron && sb.type == ShapeType::Polyhedron) {
+      // A polyhedron and a wall piece: the same test, the particle's bounding sphere against
+      // the piece, so that which pairs keep a contact direction in the state is decided by
+      // geometry, not by which AABBs the broadphase happened to pair (a Verlet list pairs
+      // more).
+      if ((ba.mobility == Mobility::Dynamic) != (bb.mobility == Mobility::Dynamic)) {
+        const bool wall_b = bb.mobility != Mobility::Dynamic;
+        const int p = wall_b ? a : b, w = wall_b ? b : a;
+        const PosedPolyhedron& W = ws.posed(model, state, w);
+        Vec3 q;
+        int kind, index;
+        const double r = model.shapes[model.bodies[p].shape].bounding_radius + W.radius + reach;
+        if (closestOnCore(W, state.x[p], q, kind, index) >= r) continue;
+      }
       Vec3 n = Vec3::Zero();
       double dist;
       const uint64_t key = historyKey(a, b, 0);
