@@ -120,6 +120,58 @@ TEST_CASE("render: the hopper's outline lands where the camera's projection puts
   CHECK_THAT(span, WithinRel(0.12 * ppm, 1e-9));
 }
 
+TEST_CASE("render: a mesh hopper solid hides a ball inside; cut open or glass shows it",
+          "[render]") {
+  // The conical hopper (scenes/cone_hopper_spheres.toml) with one 2 cm ball on its axis in
+  // the cylinder, seen from the front level with it: the near wall covers the ball's pixel
+  // when solid; "cut" leaves the near half out (the ball's own colour); "transparent" tints
+  // the ball (neither the ball's colour nor the wall's grey).
+  const Scene sc = loadScene(std::string(FACET_SOURCE_DIR) + "/scenes/cone_hopper_spheres.toml",
+                             {"particles.r5mm.diameter=0.02"});
+  BuiltScene b;
+  buildScene(sc, b);
+  Simulator sim(b.model);
+  for (int i : b.particles) sim.deactivate(i);
+  int ball = -1;
+  for (int i : b.particles)
+    if (b.set_of[i] == 4) ball = i;
+  REQUIRE(ball >= 0);
+  const Vec3 centre(0, 0, 0.18);
+  sim.activate(ball, centre, Quat::Identity());
+  Renderer ren(320, 320);
+  Camera cam;
+  cam.orthographic = false;
+  cam.eye = Vec3(0, -0.5, 0.18);
+  cam.target = centre;
+  cam.fov_deg = 30;
+  SceneView view = sceneView(sc, b);
+  auto pixel = [&](FrameStyle::Walls walls) {
+    FrameStyle style;
+    style.overlay = false;
+    style.wall_mode = walls;
+    const Image img = ren.draw(view, sim.state(), cam, style);
+    const Eigen::Vector2d px = ren.project(cam, centre);
+    return img.at(int(px.x()), int(px.y()));
+  };
+  const Rgb solid = pixel(FrameStyle::Walls::Solid), cut = pixel(FrameStyle::Walls::Cut),
+            glass = pixel(FrameStyle::Walls::Transparent);
+  const Rgb pink = kindColor(sc.particles[4].name, 4);
+  auto near = [](Rgb a, Rgb c, int tol) {
+    return std::abs(a.r - c.r) <= tol && std::abs(a.g - c.g) <= tol && std::abs(a.b - c.b) <= tol;
+  };
+  INFO("solid " << int(solid.r) << "," << int(solid.g) << "," << int(solid.b) << "; cut "
+                << int(cut.r) << "," << int(cut.g) << "," << int(cut.b) << "; glass "
+                << int(glass.r) << "," << int(glass.g) << "," << int(glass.b));
+  // Lit, the ball's centre pixel is its colour scaled by the light: the same hue.
+  auto hueOf = [](Rgb c) {
+    return std::atan2(std::sqrt(3.0) * (c.g - c.b), 2.0 * c.r - c.g - c.b);
+  };
+  CHECK(std::abs(solid.r - solid.g) < 12);  // grey
+  CHECK(std::abs(hueOf(cut) - hueOf(pink)) < 0.1);
+  CHECK(!near(glass, cut, 3));
+  CHECK(!near(glass, solid, 3));
+}
+
 TEST_CASE("render: a frame of a known state matches the stored image", "[render]") {
   const Scene sc = loadScene(std::string(FACET_SOURCE_DIR) + "/scenes/slice_hopper_60_dice.toml");
   BuiltScene b;
