@@ -5,6 +5,14 @@ discharge (of the particles leaving and of those still in the hopper), the veloc
 the exit zone, and whether the flow is mass flow or funnel flow.
 
     scripts/cone_hopper.py RUN_DIR --out PREFIX [--windows 4] [--label TEXT]
+    scripts/cone_hopper.py --study SPEC.toml --out PREFIX
+
+With --study (scenes/studies/cone_hopper_modulus.toml or _tessellation.toml): the runs in the
+study's archive (summary.json, cpu_time_s, bodies.csv), per setting over its seeds: the flow
+rate (mean and standard error), the mean diameter of the particles leaving in each quarter
+of those that left, their mean speed crossing the orifice plane, the blocked runs, and the
+CPU time; each against the reference setting where its runs are done. Writes PREFIX.csv and
+PREFIX.png (the flow rate's difference from the reference against CPU time).
 
 RUN_DIR is a `facet run` output folder of the scene (summary.json, discharge.csv,
 bodies.csv, and snapshots/ for the in-hopper measures: the scene's snapshot_interval).
@@ -19,12 +27,13 @@ parts of equal time. In each:
                diameters; their speeds)
   exit zone    the particles of those snapshots within one orifice diameter above the
                orifice, inside the cone (their speeds)
-Mass or funnel flow, two indicators, both taken in the snapshots between 30 and 70 % of the
-mass out: the wall band's mean speed (centres within 1.5 mean diameters of the cone's
+Mass or funnel flow, two indicators, both taken in the snapshots from 30 to 70 % of the time
+from opening to the last particle out (the flowing part, also of a run that blocked): the wall band's mean speed (centres within 1.5 mean diameters of the cone's
 surface) against the axis band's (within 1.5 mean diameters of the axis), at the same
 heights; and the stagnant share, the particles in the hopper slower than 5 % of the axis
-band's mean speed. Mass flow: every particle moves (a ratio of order one, no stagnant
-share); funnel flow: a channel over the orifice, the wall band at rest. Also the order of
+band's mean speed. Mass flow: every particle moves, the wall band too (called mass flow
+here when the wall band moves at a fifth of the axis band's speed or more); funnel flow: a
+channel over the orifice, the wall band nearly at rest. Also the order of
 leaving: the rank correlation of the height at opening with the time out (mass flow comes
 down in layers: close to 1).
 (Debian's /usr/bin/python3 with python3-numpy and python3-matplotlib.)"""
@@ -34,7 +43,9 @@ import glob
 import json
 import math
 import os
+import re
 import sys
+import tomllib
 
 import matplotlib
 
@@ -82,13 +93,121 @@ def rank(a):
     return r
 
 
+def slug(text):
+    return re.sub(r"[^A-Za-z0-9]+", "_", text).strip("_")
+
+
+def mean_se(vals):
+    vals = [v for v in vals if v is not None and math.isfinite(v)]
+    if not vals:
+        return None, None
+    m = float(np.mean(vals))
+    return m, (float(np.std(vals, ddof=1) / math.sqrt(len(vals))) if len(vals) > 1 else None)
+
+
+def study(spec_path, out):
+    with open(spec_path, "rb") as f:
+        spec = tomllib.load(f)
+    archive = os.path.join(os.path.dirname(os.path.abspath(spec_path)), spec["archive"])
+    seeds = spec["seeds"] if isinstance(spec["seeds"], list) else list(range(1, spec["seeds"] + 1))
+    rows = []
+    for s in spec["setting"]:
+        runs = []
+        for seed in seeds:
+            d = os.path.join(archive, f"{slug(s['label'])}_seed{seed}")
+            if not os.path.exists(os.path.join(d, "summary.json")):
+                continue
+            with open(os.path.join(d, "summary.json")) as f:
+                sm = json.load(f)
+            with open(os.path.join(d, "cpu_time_s")) as f:
+                cpu = float(f.read())
+            B = read_bodies(d) if os.path.exists(os.path.join(d, "bodies.csv")) else None
+            quarters, speed = [None] * 4, None
+            if B is not None:
+                left = np.isfinite(B["t"])
+                order = np.argsort(B["t"][left])
+                d_left = B["d"][left][order]
+                for k, part in enumerate(np.array_split(d_left, 4)):
+                    quarters[k] = 1e3 * float(np.mean(part)) if len(part) else None
+                speed = float(np.mean(np.linalg.norm(B["v"][left], axis=1)))
+            runs.append({"seed": seed, "flow": sm.get("flow_rate_kg_per_s"), "cpu": cpu,
+                         "blocked": sm.get("status") == "blocked",
+                         "fraction": sm.get("fraction_discharged"), "quarters": quarters,
+                         "speed": speed, "dt": sm.get("dt_s")})
+        row = {"label": s["label"], "x": s.get("x", ""), "runs": len(runs),
+               "blocked": sum(r["blocked"] for r in runs)}
+        row["flow_kg_s"], row["flow_se_kg_s"] = mean_se([r["flow"] for r in runs])
+        row["fraction_out"], _ = mean_se([r["fraction"] for r in runs])
+        row["crossing_speed_m_s"], row["crossing_speed_se_m_s"] = mean_se([r["speed"] for r in runs])
+        for k in range(4):
+            row[f"leaving_diameter_q{k + 1}_mm"], _ = mean_se([r["quarters"][k] for r in runs])
+        row["cpu_s_per_run"], _ = mean_se([r["cpu"] for r in runs])
+        row["dt_s"] = runs[0]["dt"] if runs else None
+        row["_flows"] = [r["flow"] for r in runs]
+        rows.append(row)
+    ref = next((r for r in rows if r["label"] == spec["reference"]), None)
+    for r in rows:
+        ok = ref and ref["flow_kg_s"] and r["flow_kg_s"] is not None
+        r["flow_vs_reference"] = r["flow_kg_s"] / ref["flow_kg_s"] - 1 if ok else None
+        r["flow_vs_reference_se"] = (
+            math.hypot(r["flow_se_kg_s"] or 0, (ref["flow_se_kg_s"] or 0) * r["flow_kg_s"]
+                       / ref["flow_kg_s"]) / ref["flow_kg_s"] if ok else None)
+    os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+    keys = [k for k in rows[0] if not k.startswith("_")]
+    with open(out + ".csv.partial", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if r[k] is None else r[k]) for k in keys})
+    os.replace(out + ".csv.partial", out + ".csv")
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    for r in rows:
+        if r["cpu_s_per_run"] is None:
+            continue
+        ax[0].errorbar(r["cpu_s_per_run"] / 3600, r["flow_kg_s"], yerr=r["flow_se_kg_s"] or 0,
+                       fmt="o", capsize=3, label=f"{r['label']} ({r['runs']} runs, "
+                       f"{r['blocked']} blocked)")
+        ax[0].plot([r["cpu_s_per_run"] / 3600] * len(r["_flows"]), r["_flows"], ".", color="0.5")
+        if r["flow_vs_reference"] is not None and r is not ref:
+            ax[1].errorbar(r["cpu_s_per_run"] / 3600, 100 * r["flow_vs_reference"],
+                           yerr=100 * r["flow_vs_reference_se"], fmt="o", capsize=3,
+                           label=r["label"])
+    ax[0].set_xscale("log")
+    ax[0].set_xlabel("CPU time per run (h)")
+    ax[0].set_ylabel("flow rate (kg/s): mean +- standard error, and each run")
+    ax[0].legend(fontsize=8)
+    ax[1].set_xscale("log")
+    ax[1].axhspan(-2, 2, color="0.9")
+    ax[1].set_xlabel("CPU time per run (h)")
+    ax[1].set_ylabel(f"flow rate against '{spec['reference']}' (%)")
+    if ref is None or ref["flow_kg_s"] is None:
+        ax[1].text(0.5, 0.5, f"the reference '{spec['reference']}'\nhas no runs yet",
+                   ha="center", va="center", transform=ax[1].transAxes)
+    else:
+        ax[1].legend(fontsize=8)
+    fig.suptitle(f"{spec.get('name', '')}: flow rate against cost (grey band: 2 %)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out + ".png", dpi=110)
+    plt.close(fig)
+    for r in rows:
+        print(f"  {r['label']:<22} {r['runs']} runs ({r['blocked']} blocked): flow "
+              f"{r['flow_kg_s']} +- {r['flow_se_kg_s']} kg/s, vs reference "
+              f"{r['flow_vs_reference']}, CPU {r['cpu_s_per_run']} s a run")
+    print(f"cone_hopper: wrote {out}.csv and {out}.png")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("run")
+    ap.add_argument("run", nargs="?")
+    ap.add_argument("--study", metavar="SPEC.toml")
     ap.add_argument("--out", required=True)
     ap.add_argument("--windows", type=int, default=4)
     ap.add_argument("--label", default="")
     a = ap.parse_args()
+    if a.study:
+        return study(a.study, a.out)
+    if not a.run:
+        fail("give a RUN_DIR or --study SPEC.toml")
     with open(os.path.join(a.run, "summary.json")) as f:
         summary = json.load(f)
     if summary.get("open_time_s") is None:
@@ -113,9 +232,6 @@ def main():
         ids = rows[:, 0].astype(int)
         keep = (rows[:, 1] > 0) & np.isin(ids, B["body"]) & (rows[:, 4] > 0)
         snaps.append((t - t_open, ids[keep], rows[keep, 2:5], rows[keep, 9:12]))
-    curve = np.genfromtxt(os.path.join(a.run, "discharge.csv"), delimiter=",", names=True)
-    frac_at = lambda t: float(np.interp(t, curve["time_since_open_s"],  # noqa: E731
-                                        curve["fraction_discharged"]))
 
     windows = []
     for k in range(a.windows):
@@ -148,9 +264,9 @@ def main():
         row["_leaving_speeds"], row["_in_speeds"], row["_exit_speeds"] = vcross, in_speed, exit_speed
         windows.append(row)
 
-    # Mass or funnel flow, between 30 and 70 % of the mass out.
+    # Mass or funnel flow, from 30 to 70 % of the flowing time.
     wall_s, axis_s, stagnant, samples = [], [], 0, 0
-    mid = [(t, ids, x, v) for t, ids, x, v in snaps if 0.3 <= frac_at(t) <= 0.7]
+    mid = [(t, ids, x, v) for t, ids, x, v in snaps if 0.3 * t_end <= t <= 0.7 * t_end]
     for t, ids, x, v in mid:
         sp = np.linalg.norm(v, axis=1)
         r = np.hypot(x[:, 0], x[:, 1])
@@ -172,7 +288,7 @@ def main():
     stag = stagnant / samples if samples else None
     verdict = None
     if ratio is not None:
-        verdict = "mass flow" if ratio > 0.3 and stag < 0.05 else "funnel flow"
+        verdict = "mass flow" if ratio >= 0.2 else "funnel flow"
     result = {
         "run": os.path.abspath(a.run), "label": a.label,
         "flow_rate_kg_per_s": summary.get("flow_rate_kg_per_s"),
