@@ -214,7 +214,20 @@ std::string describeScene(const Scene& sc, const BuiltScene& b) {
       << h.orifice << " m" << (sc.two_d ? "" : ", plate gap " + fmt("%.4g", h.gap) + " m")
       << ", walls " << h.wall_thickness << " m thick, " << h.material << "\n";
   }
-  if (!sc.walls.empty()) o << "walls: " << sc.walls.size() << " more ([[wall]])\n";
+  if (!sc.walls.empty()) {
+    o << "walls: " << sc.walls.size() << " more ([[wall]])\n";
+    for (const WallSpec& w : sc.walls) {
+      int triangles = 0;  // a mesh's wall pieces: thin shapes under its name
+      for (const Body& body : m.bodies)
+        triangles += m.shapes[body.shape].thin && m.shapes[body.shape].name == w.name;
+      o << "  " << w.name << ": "
+        << (w.type == WallSpec::Plane ? "plane"
+            : w.type == WallSpec::Box ? "box"
+                                      : "mesh " + w.file + ", " + std::to_string(triangles) +
+                                            " triangles, unit_scale " + fmt("%.6g", w.unit_scale))
+        << ", " << w.material << (w.gate ? ", the gate" : "") << "\n";
+    }
+  }
   const StabilityInfo& st = m.stability();
   o << "time step: " << fmt("%.3g", m.options.dt) << " s"
     << (sc.dt_auto ? " (auto: contact time / " + fmt("%.0f", sc.steps_per_contact) +
