@@ -326,6 +326,11 @@ Image Renderer::draw(const SceneView& view, const State& state, const Camera& ca
     return t;
   };
   std::vector<int> plates, glass;
+  // The cut (walls = cut): the plane through the target along the camera's up direction
+  // facing the camera (upright, so a vertical wall's triangles are cut along clean lines).
+  Vec3 cut_normal = cam.eye - cam.target;
+  cut_normal -= cam.up.normalized() * cam.up.normalized().dot(cut_normal);
+  if (cut_normal.squaredNorm() == 0) cut_normal = cam.eye - cam.target;
   for (size_t i = 0; i < m.bodies.size(); ++i) {
     if (i < state.active.size() && !state.active[i]) continue;
     const Body& b = m.bodies[i];
@@ -351,7 +356,7 @@ Image Renderer::draw(const SceneView& view, const State& state, const Camera& ca
       } else {
         const bool gate = static_cast<int>(i) == view.gate;
         if (style.wall_mode == FrameStyle::Walls::Cut && !gate &&
-            (state.x[i] - cam.target).dot(cam.eye - cam.target) > 0)
+            (state.x[i] - cam.target).dot(cut_normal) > 0)
           continue;
         if (style.wall_mode == FrameStyle::Walls::Transparent && !gate) {
           glass.push_back(ii);

@@ -42,7 +42,7 @@ struct FrameStyle {
   bool walls = true;
   bool plates = true;  // the transparent front and back plates
   // Walls other than planes: solid, cut open (the pieces whose centre lies on the camera's
-  // side of the plane through the target facing it are left out), or transparent.
+  // side of the upright plane through the target facing it are left out), or transparent.
   enum class Walls { Solid, Cut, Transparent } wall_mode = Walls::Solid;
   Rgb background = {250, 250, 250};
 };
