@@ -4,8 +4,8 @@ mass flow rate, the distributions of particle diameter and of velocity over time
 discharge (of the particles leaving and of those still in the hopper), the velocities at
 the exit zone, and whether the flow is mass flow or funnel flow.
 
-    scripts/cone_hopper.py RUN_DIR --out PREFIX [--windows 4] [--label TEXT]
-    scripts/cone_hopper.py --study SPEC.toml --out PREFIX
+    scripts/cone_hopper.py RUN_DIR --out PREFIX [--windows 4] [--label TEXT] [--charts DIR]
+    scripts/cone_hopper.py --study SPEC.toml --out PREFIX [--charts DIR]
 
 With --study (scenes/studies/cone_hopper_modulus.toml or _tessellation.toml): the runs in the
 study's archive (summary.json, cpu_time_s, bodies.csv), per setting over its seeds: the flow
@@ -17,7 +17,7 @@ PREFIX.png (the flow rate's difference from the reference against CPU time).
 RUN_DIR is a `facet run` output folder of the scene (summary.json, discharge.csv,
 bodies.csv, and snapshots/ for the in-hopper measures: the scene's snapshot_interval).
 Writes PREFIX.csv (one row per time window), PREFIX_summary.json, and the charts
-PREFIX_diameters.png, PREFIX_velocities.png.
+PREFIX_diameters.png, PREFIX_velocities.png (in DIR with --charts).
 
 Time windows: the discharge from opening to the last particle out, cut into --windows
 parts of equal time. In each:
@@ -105,7 +105,7 @@ def mean_se(vals):
     return m, (float(np.std(vals, ddof=1) / math.sqrt(len(vals))) if len(vals) > 1 else None)
 
 
-def study(spec_path, out):
+def study(spec_path, out, chart):
     with open(spec_path, "rb") as f:
         spec = tomllib.load(f)
     archive = os.path.join(os.path.dirname(os.path.abspath(spec_path)), spec["archive"])
@@ -172,11 +172,13 @@ def study(spec_path, out):
             ax[1].errorbar(r["cpu_s_per_run"] / 3600, 100 * r["flow_vs_reference"],
                            yerr=100 * r["flow_vs_reference_se"], fmt="o", capsize=3,
                            label=r["label"])
-    ax[0].set_xscale("log")
+    costs = [r["cpu_s_per_run"] for r in rows if r["cpu_s_per_run"]]
+    if costs and max(costs) > 5 * min(costs):  # a log axis only over a wide range of costs
+        ax[0].set_xscale("log")
+        ax[1].set_xscale("log")
     ax[0].set_xlabel("CPU time per run (h)")
     ax[0].set_ylabel("flow rate (kg/s): mean +- standard error, and each run")
     ax[0].legend(fontsize=8)
-    ax[1].set_xscale("log")
     ax[1].axhspan(-2, 2, color="0.9")
     ax[1].set_xlabel("CPU time per run (h)")
     ax[1].set_ylabel(f"flow rate against '{spec['reference']}' (%)")
@@ -187,13 +189,13 @@ def study(spec_path, out):
         ax[1].legend(fontsize=8)
     fig.suptitle(f"{spec.get('name', '')}: flow rate against cost (grey band: 2 %)", fontsize=10)
     fig.tight_layout()
-    fig.savefig(out + ".png", dpi=110)
+    fig.savefig(chart + ".png", dpi=110)
     plt.close(fig)
     for r in rows:
         print(f"  {r['label']:<22} {r['runs']} runs ({r['blocked']} blocked): flow "
               f"{r['flow_kg_s']} +- {r['flow_se_kg_s']} kg/s, vs reference "
               f"{r['flow_vs_reference']}, CPU {r['cpu_s_per_run']} s a run")
-    print(f"cone_hopper: wrote {out}.csv and {out}.png")
+    print(f"cone_hopper: wrote {out}.csv and {chart}.png")
 
 
 def main():
@@ -203,9 +205,13 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--windows", type=int, default=4)
     ap.add_argument("--label", default="")
+    ap.add_argument("--charts", metavar="DIR", help="write the charts here (default: beside --out)")
     a = ap.parse_args()
+    chart = (os.path.join(a.charts, os.path.basename(a.out)) if a.charts else a.out)
+    if a.charts:
+        os.makedirs(a.charts, exist_ok=True)
     if a.study:
-        return study(a.study, a.out)
+        return study(a.study, a.out, chart)
     if not a.run:
         fail("give a RUN_DIR or --study SPEC.toml")
     with open(os.path.join(a.run, "summary.json")) as f:
@@ -290,7 +296,7 @@ def main():
     if ratio is not None:
         verdict = "mass flow" if ratio >= 0.2 else "funnel flow"
     result = {
-        "run": os.path.abspath(a.run), "label": a.label,
+        "run": a.run, "label": a.label,
         "flow_rate_kg_per_s": summary.get("flow_rate_kg_per_s"),
         "flow_rate_past_orifice_kg_per_s": summary.get("flow_rate_past_orifice_kg_per_s"),
         "status": summary.get("status"), "particles_out": int(left.sum()),
@@ -332,7 +338,7 @@ def main():
     fig.suptitle(f"{title}: particle diameters during discharge (dashed: the fill's equal shares)",
                  fontsize=10)
     fig.tight_layout()
-    fig.savefig(a.out + "_diameters.png", dpi=110)
+    fig.savefig(chart + "_diameters.png", dpi=110)
     plt.close(fig)
     # Velocities: histograms per window, of the particles in, at the exit zone, crossing.
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
@@ -352,11 +358,11 @@ def main():
     axes[2].legend(fontsize=8, title="since opening")
     fig.suptitle(f"{title}: speed distributions over time", fontsize=10)
     fig.tight_layout()
-    fig.savefig(a.out + "_velocities.png", dpi=110)
+    fig.savefig(chart + "_velocities.png", dpi=110)
     plt.close(fig)
     print(f"cone_hopper: {left.sum()} out in {t_end:.3f} s, flow {result['flow_rate_kg_per_s']} "
           f"kg/s; wall/axis speed {ratio}, stagnant {stag}, rank correlation {rho:.3f}: "
-          f"{verdict}; wrote {a.out}.csv, _summary.json, _diameters.png, _velocities.png")
+          f"{verdict}; wrote {a.out}.csv, _summary.json, {chart}_diameters.png, _velocities.png")
 
 
 if __name__ == "__main__":
