@@ -216,6 +216,17 @@ void poseBodies(const Model& model, const State& state, Workspace& ws) {
       ws.posed(model, state, static_cast<int>(i));
 }
 
+// Whether particle p's bounding sphere, widened by `margin` (m), reaches the polyhedron of
+// wall piece w.
+bool reachesWall(const Model& model, const State& state, Workspace& ws, int p, int w,
+                 double margin) {
+  const PosedPolyhedron& W = ws.posed(model, state, w);
+  Vec3 q;
+  int kind, index;
+  const double r = model.shapes[model.bodies[p].shape].bounding_radius + W.radius + margin;
+  return closestOnCore(W, state.x[p], q, kind, index) < r;
+}
+
 // Whether a candidate pair found at a Verlet list's rebuild could come within reach before
 // the next one: each dynamic body moves less than skin / 2 until then (collision_world.h),
 // so two particles whose bounding spheres are farther apart than reach + skin, or a particle
@@ -234,11 +245,7 @@ bool mayTouch(const Model& model, const State& state, Workspace& ws, int a, int 
   if (model.bodies[w].mobility != Mobility::Static ||
       model.shapes[model.bodies[w].shape].type != ShapeType::Polyhedron)
     return true;
-  const Shape& sp = model.shapes[model.bodies[p].shape];
-  const PosedPolyhedron& W = ws.posed(model, state, w);
-  Vec3 q;
-  int kind, index;
-  return closestOnCore(W, state.x[p], q, kind, index) < sp.bounding_radius + W.radius + margin;
+  return reachesWall(model, state, ws, p, w, margin);
 }
 
 void broadphase(const Model& model, const State& state, Workspace& ws) {
@@ -320,12 +327,7 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
       // more).
       if ((ba.mobility == Mobility::Dynamic) != (bb.mobility == Mobility::Dynamic)) {
         const bool wall_b = bb.mobility != Mobility::Dynamic;
-        const int p = wall_b ? a : b, w = wall_b ? b : a;
-        const PosedPolyhedron& W = ws.posed(model, state, w);
-        Vec3 q;
-        int kind, index;
-        const double r = model.shapes[model.bodies[p].shape].bounding_radius + W.radius + reach;
-        if (closestOnCore(W, state.x[p], q, kind, index) >= r) continue;
+        if (!reachesWall(model, state, ws, wall_b ? a : b, wall_b ? b : a, reach)) continue;
       }
       Vec3 n = Vec3::Zero();
       double dist;
