@@ -109,16 +109,16 @@ TEST_CASE("a gate that is a wall: the ball falls freely through the orifice plan
   INFO(r.message);
   REQUIRE(r.outcome == Outcome::Complete);
   CHECK(r.discharged == 1);
-  // From rest at z = R (the centre; the gate's overlap m g / kn = 5e-5 m is left out: it
-  // shortens the fall by 1 %) to z = 0: t = sqrt(2 R / g), v = -g t. The crossing time is
-  // interpolated between steps and the velocity taken at the first step below: within one
-  // step (dt about 1e-5 s here) and g dt.
+  // Placed at z = R touching the gate (no overlap) and opened before any step: a free fall
+  // from rest through R to z = 0, t = sqrt(2 R / g), v = -g t. The crossing time is
+  // interpolated between steps, the velocity taken at the first step below the plane:
+  // within one step (dt about 1e-5 s here) and g dt.
   const double g = 9.81, R = 0.005, t = std::sqrt(2 * R / g);
   const auto row = bodyRow(o.out_dir + "/bodies.csv");
   const double dt = b.model.options.dt;
-  CHECK_THAT(std::stod(row.at("crossed_orifice_s")), WithinAbs(t, 0.01 * t + dt));
-  CHECK_THAT(std::stod(row.at("vz_crossing_m_s")), WithinAbs(-g * t, 0.01 * g * t + 2 * g * dt));
-  CHECK_THAT(std::stod(row.at("z_at_open_m")), WithinAbs(R, 1e-4));
+  CHECK_THAT(std::stod(row.at("crossed_orifice_s")), WithinAbs(t, dt));
+  CHECK_THAT(std::stod(row.at("vz_crossing_m_s")), WithinAbs(-g * t, g * dt));
+  CHECK_THAT(std::stod(row.at("z_at_open_m")), WithinAbs(R, 1e-12));
   CHECK_THAT(std::stod(row.at("equivalent_diameter_m")), WithinRel(2 * R, 1e-12));
   CHECK(row.at("set") == "ball");
 }
