@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include "bench/scenarios.h"
+#include "contact/laws.h"
+#include "contact/materials.h"
 #include "contact/restitution.h"
 #include "core/simulator.h"
 
@@ -150,5 +152,44 @@ TEST_CASE("Hertz impact: e from restitution, duration and peak overlap of Hertz 
       INFO("Hertz e " << e << " at " << speed << " m/s: " << r.e);
       CHECK(std::abs(r.e - e) < 0.005 * e);
     }
+  }
+}
+
+TEST_CASE("Hertz rolling spring: stiffness from the normal law's tangent stiffness, torque capped",
+          "[contact][rolling]") {
+  // Ai et al.'s spring kr = 2.25 kn mu_r^2 R*^2 needs a stiffness in N/m: under Hertz, the
+  // derivative of the normal force at the current depth, here taken by a central difference
+  // of normalForce itself. (The rolling law once took Hertz's prefactor 4/3 E* sqrt(R*), in
+  // N/m^1.5, which at these depths is 70 to 2100 times too stiff.)
+  Material mat;
+  mat.youngs = 2 * 1e7 * (1 + 0.35);  // the cone scene's cheapest shear modulus, 1e7 Pa
+  mat.poisson = 0.35;
+  mat.restitution = 0.5;
+  mat.rolling = 0.2;
+  const PairTable table({mat}, {});
+  const PairParams& p = table.get(0, 0);
+  REQUIRE(p.law == NormalLaw::Hertz);
+  const double r_eff = 0.002, mu_r = 0.2;
+  const Vec3 n(0, 0, 1);
+  for (double depth : {1e-7, 1e-6, 1e-5, 1e-4}) {
+    const double h = depth * 1e-4;
+    const double fplus = normalForce(p, depth + h, 0, 1, r_eff, 1, 1).repulsive;
+    const double fminus = normalForce(p, depth - h, 0, 1, r_eff, 1, 1).repulsive;
+    const double kn = (fplus - fminus) / (2 * h);
+    const double f_rep = normalForce(p, depth, 0, 1, r_eff, 1, 1).repulsive;
+    const double kr = 2.25 * kn * mu_r * mu_r * r_eff * r_eff;
+    // A rotation of a hundredth of the one that reaches the cap: the spring's own torque.
+    const double dt = 1e-6;
+    const double theta = 0.01 * mu_r * r_eff * f_rep / kr;
+    Vec3 spring = Vec3::Zero();
+    const Vec3 M = rollingTorque(p, f_rep, n, Vec3(theta / dt, 0, 0), dt, depth, r_eff, spring);
+    INFO("depth " << depth << " m");
+    CHECK(M.x() == Approx(-kr * theta).epsilon(1e-6));
+    CHECK(std::abs(M.y()) + std::abs(M.z()) == 0);
+    // A thousand times further: held at mu_r R* F_n.
+    spring = Vec3::Zero();
+    const Vec3 Mcap =
+        rollingTorque(p, f_rep, n, Vec3(1000 * theta / dt, 0, 0), dt, depth, r_eff, spring);
+    CHECK(Mcap.norm() == Approx(mu_r * r_eff * f_rep).epsilon(1e-12));
   }
 }

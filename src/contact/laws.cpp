@@ -49,14 +49,18 @@ Vec3 tangentialForce(const PairParams& p, double f_rep, const Vec3& n, const Vec
   return fs - ct * vt;
 }
 
+double normalStiffness(const PairParams& p, double depth, double r_eff) {
+  if (p.law == NormalLaw::Linear) return p.kn;
+  // d/dd of (4/3) E* sqrt(R*) d^(3/2).
+  return 2 * p.E_eff * std::sqrt(r_eff * std::max(depth, 0.0));
+}
+
 Vec3 rollingTorque(const PairParams& p, double f_rep, const Vec3& n, const Vec3& w_rel, double dt,
-                   double r_eff, Vec3& spring) {
+                   double depth, double r_eff, Vec3& spring) {
   if (p.mu_roll <= 0) return Vec3::Zero();
   rotateIntoPlane(spring, n);
   spring += (w_rel - n * n.dot(w_rel)) * dt;
-  double kn = p.kn;
-  if (p.law == NormalLaw::Hertz)
-    kn = 4.0 / 3.0 * p.E_eff * std::sqrt(r_eff);  // scale only matters via the cap
+  const double kn = normalStiffness(p, depth, r_eff);
   const double kr = 2.25 * kn * p.mu_roll * p.mu_roll * r_eff * r_eff;
   const double cap = p.mu_roll * r_eff * f_rep;
   const double len = spring.norm();

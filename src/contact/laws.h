@@ -50,9 +50,16 @@ double tangentialStiffness(const PairParams& p, double depth, double r_eff);
 Vec3 tangentialForce(const PairParams& p, double f_rep, const Vec3& n, const Vec3& vt, double dt,
                      double m_eff, double depth, double r_eff, Vec3& spring);
 
-// Rolling-resistance torque on body a (N m); b gets the opposite. w_rel = w_a - w_b.
+// The normal law's tangent stiffness at depth d (N/m): kn (linear), 2 E* sqrt(R* d) (Hertz,
+// the derivative of (4/3) E* sqrt(R*) d^(3/2)).
+double normalStiffness(const PairParams& p, double depth, double r_eff);
+
+// Rolling-resistance torque on body a (N m); b gets the opposite. w_rel = w_a - w_b. The
+// spring-with-limit of Ai et al. (Powder Technol. 206 (2011) 269): stiffness
+// kr = 2.25 kn mu_r^2 R*^2 with kn the normal law's tangent stiffness at `depth` (m), torque
+// capped at mu_r R* f_rep.
 Vec3 rollingTorque(const PairParams& p, double f_rep, const Vec3& n, const Vec3& w_rel, double dt,
-                   double r_eff, Vec3& spring);
+                   double depth, double r_eff, Vec3& spring);
 
 // Keeps a history vector in the tangent plane of n with its length unchanged.
 inline void rotateIntoPlane(Vec3& s, const Vec3& n) {

@@ -273,7 +273,8 @@ void pairForces(const Model& model, State& state, Workspace& ws, const ContactPa
   // Rolling resistance, spheres only.
   if (p.mu_roll > 0 && isRound(sa.type)) {
     const Vec3 wrel = ws.w_pred[a] - ws.w_pred[b];
-    const Vec3 M = rollingTorque(p, f_rep_total, nn, wrel, dt, r_eff, pair_hist.rolling);
+    const Vec3 M =
+        rollingTorque(p, f_rep_total, nn, wrel, dt, pts[deep].depth, r_eff, pair_hist.rolling);
     ws.contact_torque[a] += M;
     ws.contact_torque[b] -= M;
   }
