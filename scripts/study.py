@@ -75,7 +75,7 @@ def load(path):
         fail(f"{path}: {e}")
     known = {"name", "scene", "facet", "seeds", "metric", "reference", "setting", "notes", "cost",
              "prepare", "grid", "set", "particles", "results", "compare_with", "archive",
-             "archive_bodies"}
+             "archive_bodies", "group_by"}
     for k in spec:
         if k not in known:
             fail(f"{path}: unknown key '{k}' (known: {', '.join(sorted(known))})")
@@ -124,7 +124,7 @@ def load(path):
     labels = set()
     for s in spec["setting"]:
         for k in s:
-            if k not in ("label", "set", "group", "x", "against", "values"):
+            if k not in ("label", "set", "group", "x", "against", "values", "setting_label"):
                 fail(f"{path}: [[setting]] unknown key '{k}' (known: label, set, group, x, "
                      "against)")
         if "label" not in s or not s["label"] or s["label"] in labels:
@@ -175,7 +175,8 @@ def expand(settings, grid, common):
                       f"{k.split('.')[-1]}={v}" for k, v in values.items()]
             sets = list(common) + list(s.get("set", [])) + [f"{k}={toml_value(v)}"
                                                           for k, v in values.items()]
-            out.append({**s, "label": " ".join(words), "set": sets, "values": values})
+            out.append({**s, "label": " ".join(words), "set": sets, "values": values,
+                        "setting_label": s.get("label", "")})
     return out
 
 
@@ -404,10 +405,27 @@ def clogging(spec, name, out, seeds, results, spec_dir):
     particles = spec.get("particles", name)
     with open(spec["scene"], "rb") as f:
         scene = tomllib.load(f)
+    # What the curves are per: the half-angle (the default), a [grid] key (`group_by = "KEY"`)
+    # or the [[setting]] (`group_by = "setting"`, e.g. one per particle shape); the CSVs' column
+    # for it is half_angle_deg, the key's last word, or "setting".
+    gkey = spec.get("group_by", "hopper.half_angle")
+    gcol = ("half_angle_deg" if gkey == "hopper.half_angle" else
+            "setting" if gkey == "setting" else gkey.split(".")[-1])
+
+    def group_of(st):
+        if gkey == "setting":
+            return st.get("setting_label", "")
+        v = st.get("values", {})
+        if gkey == "hopper.half_angle":
+            return v.get("hopper.half_angle", scene.get("hopper", {}).get("half_angle"))
+        return v.get(gkey, "")
+
+    def group_text(h):
+        return f"half-angle {h} deg" if gkey == "hopper.half_angle" else str(h)
     rows = []
     for st in spec["setting"]:
         v = st.get("values", {})
-        half = v.get("hopper.half_angle", scene.get("hopper", {}).get("half_angle"))
+        half = group_of(st)
         runs = [results[(st["label"], sd)] for sd in seeds if (st["label"], sd) in results]
         if not runs:
             continue
@@ -417,7 +435,7 @@ def clogging(spec, name, out, seeds, results, spec_dir):
         complete = sum(x in ("complete", "stopped") for x in status)
         lo, hi = wilson(complete, len(runs))
         rows.append({
-            "particles": particles, "half_angle_deg": half, "orifice_m": v["hopper.orifice"],
+            "particles": particles, gcol: half, "orifice_m": v["hopper.orifice"],
             "runs": len(runs), "complete": complete,
             "blocked": sum(x == "blocked" for x in status),
             "out_of_time": sum(x == "time limit" for x in status),
@@ -428,13 +446,17 @@ def clogging(spec, name, out, seeds, results, spec_dir):
             "flow_sem_kg_s": statistics.stdev(flows) / math.sqrt(len(flows))
             if len(flows) > 1 else math.nan,
             "cpu_time_s": sum(r.get("cpu_time_s") or 0 for r in runs)})
+    order = {st.get("setting_label", ""): i for i, st in enumerate(spec["setting"])}
+
     def angle_key(h):
+        if gkey == "setting":
+            return (0, float(order.get(h, 0)), "")
         return (0, float(h), "") if isinstance(h, (int, float)) else (1, 0.0, str(h))
-    rows.sort(key=lambda r: (angle_key(r["half_angle_deg"]), r["orifice_m"]))
+    rows.sort(key=lambda r: (angle_key(r[gcol]), r["orifice_m"]))
     fits = []
     rng = random.Random(12345)  # the bootstrap's own seed: the same intervals every time
-    for half in sorted({r["half_angle_deg"] for r in rows}, key=angle_key):
-        pts = [r for r in rows if r["half_angle_deg"] == half]
+    for half in sorted({r[gcol] for r in rows}, key=angle_key):
+        pts = [r for r in rows if r[gcol] == half]
         none = [r["orifice_m"] for r in pts if r["complete"] == 0]
         every = [r["orifice_m"] for r in pts if r["complete"] == r["runs"]]
         # B0: the largest orifice up to which no run emptied (at it and every smaller one);
@@ -455,7 +477,8 @@ def clogging(spec, name, out, seeds, results, spec_dir):
         fit = logistic_fit(xs, ks, ns)
         d5 = at_probability(fit, 0.05) if fit else math.nan
         d95 = at_probability(fit, 0.95) if fit else math.nan
-        boot5, boot95 = [], []
+        d50 = at_probability(fit, 0.5) if fit else math.nan
+        boot5, boot95, boot50 = [], [], []
         if fit:
             outcomes = {r["orifice_m"]: [1] * r["complete"] + [0] * (r["runs"] - r["complete"])
                         for r in pts}
@@ -465,6 +488,7 @@ def clogging(spec, name, out, seeds, results, spec_dir):
                 if fb and fb[1] > 0:
                     boot5.append(at_probability(fb, 0.05))
                     boot95.append(at_probability(fb, 0.95))
+                    boot50.append(at_probability(fb, 0.5))
 
         # Perfect separation (no orifice with some runs complete and some not): the data say
         # only that the change lies between B0 and B100, which become the intervals.
@@ -474,7 +498,7 @@ def clogging(spec, name, out, seeds, results, spec_dir):
         def pct(v, q):
             v = sorted(v)
             return v[min(len(v) - 1, int(q * len(v)))] if len(v) >= 100 else math.nan
-        fits.append({"particles": particles, "half_angle_deg": half,
+        fits.append({"particles": particles, gcol: half,
                      "orifices_m": " ".join(f"{x:g}" for x in xs),
                      "runs": sum(ns), "B0_m": b0, "B100_m": b100,
                      "logistic_a": fit[0] if fit else math.nan,
@@ -486,6 +510,9 @@ def clogging(spec, name, out, seeds, results, spec_dir):
                      "p95_orifice_m": d95,
                      "p95_ci_low_m": max(none) if separated else pct(boot95, 0.025),
                      "p95_ci_high_m": min(every) if separated else pct(boot95, 0.975),
+                     "p50_orifice_m": d50,
+                     "p50_ci_low_m": max(none) if separated else pct(boot50, 0.025),
+                     "p50_ci_high_m": min(every) if separated else pct(boot50, 0.975),
                      "bootstrap_fits": len(boot5)})
 
     def write_csv(path, new_rows, key):
@@ -506,7 +533,7 @@ def clogging(spec, name, out, seeds, results, spec_dir):
                 return float(v)
             except (TypeError, ValueError):
                 return math.inf
-        merged.sort(key=lambda r: (str(r["particles"]), number(r["half_angle_deg"]),
+        merged.sort(key=lambda r: (str(r["particles"]), number(r.get(gcol)), str(r.get(gcol)),
                                    number(r.get("orifice_m"))))
         os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
         with open(path + ".partial", "w", newline="") as f:
@@ -530,8 +557,8 @@ def clogging(spec, name, out, seeds, results, spec_dir):
         runs = [results[(st["label"], sd)] for sd in seeds if (st["label"], sd) in results]
         if not runs:
             continue
-        half = v.get("hopper.half_angle", scene.get("hopper", {}).get("half_angle"))
-        row = {"particles": particles, "half_angle_deg": half, "orifice_m": v["hopper.orifice"],
+        half = group_of(st)
+        row = {"particles": particles, gcol: half, "orifice_m": v["hopper.orifice"],
                "runs": len(runs)}
         row["packing_height_m"], row["packing_height_sem_m"] = msem(
             [r.get("packing_height_m") for r in runs])
@@ -564,7 +591,7 @@ def clogging(spec, name, out, seeds, results, spec_dir):
             for i in range(int(t_end / 0.02) + 1):
                 t = 0.02 * i
                 vals = [at_time(c, t) for c in cs]
-                curves.append({"particles": particles, "half_angle_deg": half,
+                curves.append({"particles": particles, gcol: half,
                                "orifice_m": v["hopper.orifice"], "time_since_open_s": t,
                                "runs": len(vals), "mean_fraction_past_orifice":
                                statistics.fmean(vals),
@@ -587,18 +614,18 @@ def clogging(spec, name, out, seeds, results, spec_dir):
     if other and spec.get("results"):
         path = targets[-1]
         with open(path) as f:
-            theirs = {(r["half_angle_deg"], float(r["orifice_m"])): r for r in csv.DictReader(f)
+            theirs = {(r[gcol], float(r["orifice_m"])): r for r in csv.DictReader(f)
                       if r["particles"] == other}
         ratios = []
         for r in rows:
-            o = theirs.get((str(r["half_angle_deg"]), r["orifice_m"]))
+            o = theirs.get((str(r[gcol]), r["orifice_m"]))
             if not o or r["complete"] < 2 or int(o["complete"]) < 2:
                 continue
             fa, sa = r["flow_mean_kg_s"], r["flow_sem_kg_s"]
             fb, sb = float(o["flow_mean_kg_s"]), float(o["flow_sem_kg_s"])
             q = fa / fb
             e = q * math.hypot(sa / fa, sb / fb)
-            ratios.append({"half_angle_deg": r["half_angle_deg"], "orifice_m": r["orifice_m"],
+            ratios.append({gcol: r[gcol], "orifice_m": r["orifice_m"],
                            f"{particles}_complete": r["complete"], f"{other}_complete":
                            int(o["complete"]), f"{particles}_flow_kg_s": fa,
                            f"{other}_flow_kg_s": fb, "flow_ratio": q, "flow_ratio_sem": e,
@@ -622,13 +649,13 @@ def clogging(spec, name, out, seeds, results, spec_dir):
 
     fig, ax = plt.subplots(figsize=(7.5, 4.8), dpi=120)
     for k, f in enumerate(fits):
-        pts = [r for r in rows if r["half_angle_deg"] == f["half_angle_deg"]]
+        pts = [r for r in rows if r[gcol] == f[gcol]]
         x = [100 * r["orifice_m"] for r in pts]
         y = [r["p_complete"] for r in pts]
         err = [[r["p_complete"] - r["ci_low"] for r in pts], [r["ci_high"] - r["p_complete"]
                                                             for r in pts]]
         line = ax.errorbar([v + 0.12 * (k - 1) for v in x], y, yerr=err, fmt="o", capsize=3,
-                           label=f"half-angle {f['half_angle_deg']} deg "
+                           label=f"{group_text(f[gcol])} "
                                  f"({runs_text(pts)} runs a point)")
         if not math.isnan(f["logistic_a"]):
             lo_x, hi_x = min(x), max(x)
@@ -649,12 +676,12 @@ def clogging(spec, name, out, seeds, results, spec_dir):
     fig.savefig(chart)
     print(f"wrote {', '.join(targets)} (and *_fit.csv) and {chart}", file=sys.stderr)
     for f in fits:
-        print(f"  {particles}, half-angle {f['half_angle_deg']} deg: B0 {f['B0_m']} m, B100 "
+        print(f"  {particles}, {group_text(f[gcol])}: B0 {f['B0_m']} m, B100 "
               f"{f['B100_m']} m; logistic 5 % at {f['p05_orifice_m']:.4g} m "
               f"[{f['p05_ci_low_m']:.4g}, {f['p05_ci_high_m']:.4g}], 95 % at "
               f"{f['p95_orifice_m']:.4g} m [{f['p95_ci_low_m']:.4g}, {f['p95_ci_high_m']:.4g}]")
     for r in rows:
-        print(f"  half-angle {r['half_angle_deg']}, orifice {r['orifice_m']:g} m: "
+        print(f"  {group_text(r[gcol])}, orifice {r['orifice_m']:g} m: "
               f"{r['complete']}/{r['runs']} complete, {r['blocked']} blocked, "
               f"{r['out_of_time']} out of time, {r['failed']} failed; p = {r['p_complete']:.2f} "
               f"[{r['ci_low']:.2f}, {r['ci_high']:.2f}]")

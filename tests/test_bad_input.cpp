@@ -71,9 +71,23 @@ TEST_CASE(
     "allocated",
     "[badinput]") {
   CHECK_THAT(check(kDemo, {"particles.d4.count=2147483648"}),
-             Contains("[particles] count = 2147483648") && Contains("from 1 to 1000000"));
+             Contains("[particles] count = 2147483648") && Contains("from 0 to 1000000"));
   CHECK_THAT(check(kDemo, {"particles.d4.count=600000", "particles.d6.count=600000"}),
              Contains("the sets add up to 12001"));
+  // A set may be empty (a mix whose share of one kind is varied), but not every set.
+  CHECK_THAT(check(kDemo, {"particles.d4.count=0", "particles.d6.count=0", "particles.d8.count=0",
+                           "particles.d10.count=0", "particles.d20.count=0"}),
+             Contains("every set has count = 0"));
+  {
+    const Scene sc = loadScene(kDemo, {"particles.d4.count=0"});
+    BuiltScene b;
+    buildScene(sc, b);
+    checkFit(sc, b);
+    int d4 = 0, others = 0;
+    for (const ParticleSet& p : sc.particles) (p.name == "d4" ? d4 : others) += p.count;
+    CHECK(d4 == 0);
+    CHECK(static_cast<int>(b.particles.size()) == others);
+  }
   // 900 000 dice would take about 0.4 GB; the silo volume refuses them first.
   CHECK_THAT(check(kDemo, {"particles.d4.count=900000"}),
              Contains("cannot fit in the silo") && Contains("m^3"));

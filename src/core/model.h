@@ -25,6 +25,7 @@ struct Motion {
   double rate = 0;                    // Rotation: (rad/s)
   double amplitude = 0;               // Sine: (m)
   double frequency = 0;               // Sine: (Hz)
+  double phase = 0;                   // Sine: phi (rad); displacement A (sin(w t + phi) - sin phi)
   double t_start = 0, t_end = 1e300;  // motion acts between these times (s)
 };
 

@@ -45,9 +45,33 @@ HopperWalls sliceHopperWalls(const SliceHopper& h, bool two_d) {
   addSlab(w, Vec2(hw, h.height), Vec2(hw, zw), Vec2(-1, 0), t, depth, 0, t, "side wall +x");
   addSlab(w, Vec2(-hw, zw), Vec2(-hw, h.height), Vec2(1, 0), t, depth, t, 0, "side wall -x");
   const Vec2 inR = zw > 0 ? Vec2(-zw, hw - ho).normalized() : Vec2(0, 1);  // +x wedge wall
-  addSlab(w, Vec2(hw, zw), Vec2(ho, 0), inR, t, depth, t, 0, "hopper wall +x");
-  addSlab(w, Vec2(-ho, 0), Vec2(-hw, zw), Vec2(-inR.x(), inR.y()), t, depth, 0, t,
-          "hopper wall -x");
+  const Vec2 inL(-inR.x(), inR.y());
+  const Vibrator& vib = h.vibrator;
+  if (vib.enabled && vib.side > 0) {
+    // The +x wall from the top down: above the vibrator, the vibrator, below it.
+    const Vec2 top(hw, zw), bottom(ho, 0), u = (bottom - top).normalized();
+    const double s = (zw - vib.height) / std::cos(h.half_angle_deg * kPi / 180);  // from top
+    const Vec2 a = top + (s - 0.5 * vib.length) * u, b = top + (s + 0.5 * vib.length) * u;
+    addSlab(w, top, a, inR, t, depth, t, 0, "hopper wall +x, above the vibrator");
+    addSlab(w, a, b, inR, t, depth, 0, 0, "vibrator");
+    w.vibrator = static_cast<int>(w.pieces.size()) - 1;
+    w.vibrator_inward = Vec3(inR.x(), 0, inR.y());
+    addSlab(w, b, bottom, inR, t, depth, 0, 0, "hopper wall +x, below the vibrator");
+  } else {
+    addSlab(w, Vec2(hw, zw), Vec2(ho, 0), inR, t, depth, t, 0, "hopper wall +x");
+  }
+  if (vib.enabled && vib.side < 0) {
+    const Vec2 bottom(-ho, 0), top(-hw, zw), u = (top - bottom).normalized();
+    const double s = vib.height / std::cos(h.half_angle_deg * kPi / 180);  // from the bottom
+    const Vec2 a = bottom + (s - 0.5 * vib.length) * u, b = bottom + (s + 0.5 * vib.length) * u;
+    addSlab(w, bottom, a, inL, t, depth, 0, 0, "hopper wall -x, below the vibrator");
+    addSlab(w, a, b, inL, t, depth, 0, 0, "vibrator");
+    w.vibrator = static_cast<int>(w.pieces.size()) - 1;
+    w.vibrator_inward = Vec3(inL.x(), 0, inL.y());
+    addSlab(w, b, top, inL, t, depth, 0, t, "hopper wall -x, above the vibrator");
+  } else {
+    addSlab(w, Vec2(-ho, 0), Vec2(-hw, zw), inL, t, depth, 0, t, "hopper wall -x");
+  }
   // The gate under the orifice, reaching under the wedge walls' ends.
   w.gate = static_cast<int>(w.pieces.size());
   addSlab(w, Vec2(-ho - t, 0), Vec2(ho + t, 0), Vec2(0, 1), t, depth, 0, 0, "gate");

@@ -120,11 +120,10 @@ void checkInside(const Scene& sc, const BuiltScene& b) {
 void checkSizes(const Scene& sc, BuiltScene& b) {
   const Model& m = b.model;
   for (size_t s = 0; s < sc.particles.size(); ++s) {
-    int body = -1;
-    for (int i : b.particles)
-      if (b.set_of[i] == static_cast<int>(s)) body = i;
-    const double d = 2 * m.shapes[m.bodies[body].shape].bounding_radius;
+    const Shape& sh = m.shapes[b.set_shape[s]];
+    const double d = 2 * sh.bounding_radius;
     const ParticleSet& p = sc.particles[s];
+    const double mass = sh.volume * m.materials[m.materialIndex(p.material)].density;  // (kg)
     const std::string unit =
         p.form == ParticleSet::Mesh ? " (a mesh file in millimetres needs unit_scale = 0.001)" : "";
     if (sc.hopper.enabled && d > sc.hopper.width)
@@ -133,7 +132,7 @@ void checkSizes(const Scene& sc, BuiltScene& b) {
                        unit);
     if (d > 1)
       b.warnings.push_back("[[particles]] '" + p.name + "' is " + fmt("%.4g", d) +
-                           " m across and " + fmt("%.4g", m.bodies[body].mass) +
+                           " m across and " + fmt("%.4g", mass) +
                            " kg: is that meant?" + unit);
     if (d < 1e-5)
       b.warnings.push_back("[[particles]] '" + p.name + "' is " + fmt("%.3g", d * 1e6) +
@@ -191,10 +190,8 @@ std::string describeScene(const Scene& sc, const BuiltScene& b) {
     << " set(s), total mass " << fmt("%.5g", b.total_mass) << " kg\n";
   for (size_t s = 0; s < sc.particles.size(); ++s) {
     const ParticleSet& p = sc.particles[s];
-    int body = -1;
-    for (int i : b.particles)
-      if (b.set_of[i] == static_cast<int>(s)) body = i;
-    const Shape& sh = m.shapes[m.bodies[body].shape];
+    const Shape& sh = m.shapes[b.set_shape[s]];
+    const double mass = sh.volume * m.materials[m.materialIndex(p.material)].density;  // (kg)
     o << "  " << std::left << std::setw(10) << p.name << std::right << std::setw(5) << p.count
       << "  ";
     if (isRound(sh.type))
@@ -204,7 +201,7 @@ std::string describeScene(const Scene& sc, const BuiltScene& b) {
       o << (sh.sweep_radius > 0 ? "rounded" : "sharp") << " polyhedron, " << sh.core.verts().size()
         << " vertices, " << sh.core.faces().size() << " faces"
         << (sh.sweep_radius > 0 ? ", r = " + fmt("%.3g", sh.sweep_radius) + " m" : "");
-    o << ", " << fmt("%.4g", sh.volume) << " m^3, " << fmt("%.4g", m.bodies[body].mass)
+    o << ", " << fmt("%.4g", sh.volume) << " m^3, " << fmt("%.4g", mass)
       << " kg each, " << p.material << "\n";
   }
   if (sc.hopper.enabled) {
@@ -306,10 +303,7 @@ void checkFit(const Scene& sc, BuiltScene& b) {
                          "above the silo is empty (the particles are too large for the hopper)");
   std::mt19937_64 rng(12345);
   for (size_t s = 0; s < sc.particles.size(); ++s) {
-    int body = -1;
-    for (int i : b.particles)
-      if (b.set_of[i] == static_cast<int>(s)) body = i;
-    const Shape& sh = m.shapes[m.bodies[body].shape];
+    const Shape& sh = m.shapes[b.set_shape[s]];
     if (!sc.hopper.enabled || sc.two_d) continue;
     double thinnest = 1e300;
     for (int t = 0; t < 4000 && thinnest >= sc.hopper.gap; ++t) {

@@ -360,6 +360,7 @@ class Runner {
     sim_.restore(s);
     // A sliding gate opened before the snapshot goes on from where the opening put it.
     if (b_.gate >= 0 && sc_.open.slide) slideGate(in.open_time >= 0 ? in.open_time : 1e300);
+    if (b_.vibrator >= 0 && in.open_time >= 0) startVibrator(in.open_time);
     info_ = in;
     r_.open_time = in.open_time;
     r_.discharged = in.discharged;
@@ -486,7 +487,18 @@ class Runner {
       if (b_.gate >= 0) sim_.deactivate(b_.gate);
       say("open: the gate is removed at t = " + fmt("%.6g", r_.open_time) + " s");
     }
+    if (b_.vibrator >= 0) {
+      startVibrator(r_.open_time);
+      const Vibrator& v = sc_.hopper.vibrator;
+      say("open: the vibrator on the " + std::string(v.side > 0 ? "+x" : "-x") + " wall (middle " +
+          fmt("%.4g", v.height) + " m above the orifice, " + fmt("%.4g", v.length) +
+          " m long) moves in and out by up to " + fmt("%.3g", 2 * v.amplitude) + " m at " +
+          fmt("%.4g", v.frequency) + " Hz");
+    }
   }
+
+  // The hopper's vibrator moves from t0 (the gate's opening) on.
+  void startVibrator(double t0) { b_.model.bodies[b_.vibrator].motion.t_start = t0; }
 
   // A sliding gate moves its whole length (or depth) from t0 and is removed once clear;
   // t0 = 1e300 keeps it still. Returns when it is clear (s).

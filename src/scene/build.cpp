@@ -155,6 +155,20 @@ void buildScene(const Scene& sc, BuiltScene& out) {
       const HopperWalls::Piece& p = walls.pieces[k];
       const int body = m.addWall(shape[p.shape], mat, p.x, p.q);
       if (static_cast<int>(k) == walls.gate) makeGate(sc, body, out);
+      if (static_cast<int>(k) == walls.vibrator) {
+        // Still until the open stage starts it (runner.cpp sets t_start); then
+        // A (1 - cos 2 pi f t) along the inward normal: a sine of phase -90 degrees.
+        const Vibrator& v = sc.hopper.vibrator;
+        Body& b = m.bodies[body];
+        b.mobility = Mobility::Kinematic;
+        b.motion.type = Motion::Sine;
+        b.motion.axis = walls.vibrator_inward;
+        b.motion.amplitude = v.amplitude;
+        b.motion.frequency = v.frequency;
+        b.motion.phase = -0.5 * kPi;
+        b.motion.t_start = 1e300;
+        out.vibrator = body;
+      }
     }
   }
   for (const WallSpec& w : sc.walls) {
@@ -217,6 +231,7 @@ void buildScene(const Scene& sc, BuiltScene& out) {
     }
   }
   if (out.gate >= 0) out.exit_z = -sc.discharge.exit_depth - maxBound;
+  out.set_shape = shapes;
   out.set_of.assign(m.bodies.size(), -1);
   for (size_t k = 0; k < out.particles.size(); ++k)
     out.set_of[out.particles[k]] = sequence[k].first;

@@ -1,5 +1,6 @@
 #include <filesystem>
 
+#include "io/text.h"
 #include "scene/reader.h"
 
 namespace facet::scene_detail {
@@ -234,7 +235,8 @@ class TableReader {
       p.name = r.text("name", shape);
       if (!setNames.insert(p.name).second) r.fail("name", "two particle sets have this name");
       p.material = needMaterial(r, "material");
-      p.count = static_cast<int>(r.integer("count", 1, 1, kMaxParticles));
+      // 0 keeps a set in the file without bodies (a mix whose share of one kind is varied).
+      p.count = static_cast<int>(r.integer("count", 1, 0, kMaxParticles));
       total_ += p.count;
       if (total_ > kMaxParticles)
         r.fail("count", "the sets add up to " + std::to_string(total_) +
@@ -298,13 +300,17 @@ class TableReader {
       r.done();
       sc.particles.push_back(p);
     }
+    if (!sc.particles.empty() && total_ == 0)
+      throw SceneError(f + ": [[particles]]: every set has count = 0; expected at least one "
+                           "particle");
   }
 
   // [hopper]: the slice hopper
   void hopper() {
     if (const toml::table* t = subTable(root, "hopper", f)) {
       Reader r(*t, "hopper", f);
-      r.known({"width", "height", "gap", "half_angle", "orifice", "wall_thickness", "material"});
+      r.known({"width", "height", "gap", "half_angle", "orifice", "wall_thickness", "material",
+               "vibrator"});
       HopperSpec& h = sc.hopper;
       h.enabled = true;
       h.width = r.required("width", "m", Reader::Positive);
@@ -324,8 +330,33 @@ class TableReader {
         r.fail("half_angle", "the wedge (" + std::to_string(h.wedgeHeight()) +
                                  " m high) does not fit under the height " +
                                  std::to_string(h.height) + " m");
+      if (const toml::node* n = r.get("vibrator")) {
+        if (!n->is_table()) r.fail("vibrator", "expected a table [hopper.vibrator]");
+        vibrator(Reader(*n->as_table(), "hopper.vibrator", f), h);
+      }
       r.done();
     }
+  }
+
+  // [hopper.vibrator]: a stretch of one inclined wall that moves in and out once the gate opens
+  void vibrator(Reader r, HopperSpec& h) {
+    r.known({"wall", "height", "length", "amplitude", "frequency"});
+    Vibrator& v = h.vibrator;
+    v.enabled = true;
+    v.side = r.text("wall", "+x", {"+x", "-x"}) == "+x" ? 1 : -1;
+    if (h.half_angle_deg >= 90)
+      r.fail("wall", "a flat-bottomed hopper (half_angle = 90) has no inclined wall for it");
+    v.length = r.number("length", 0.02, "m", Reader::Positive);
+    v.height = r.required("height", "m", Reader::Positive);
+    const double c = std::cos(h.half_angle_deg * kPi / 180);  // height per length along it
+    const double lo = 0.5 * v.length * c, hi = h.wedgeHeight() - 0.5 * v.length * c;
+    if (!(v.height >= lo && v.height <= hi))
+      r.fail("height", "expected the vibrator (" + fmt("%.4g", v.length) +
+                           " m long) on the inclined wall: its middle between " + fmt("%.4g", lo) +
+                           " and " + fmt("%.4g", hi) + " m above the orifice");
+    v.amplitude = r.required("amplitude", "m", Reader::Positive);
+    v.frequency = r.required("frequency", "Hz", Reader::Positive);
+    r.done();
   }
 
   // [[wall]]: planes, boxes and meshes, with their motions

@@ -51,7 +51,7 @@ std::vector<const toml::table*> tableArray(const toml::table& root, const char* 
 Motion readMotion(Reader r) {
   Motion m;
   r.known({"type", "velocity", "axis", "pivot", "rate", "direction", "amplitude", "frequency",
-           "start", "end"});
+           "phase", "start", "end"});
   const std::string type = r.text("type", "none", {"none", "linear", "rotation", "sine"});
   if (type == "linear") {
     m.type = Motion::Linear;
@@ -66,6 +66,7 @@ Motion readMotion(Reader r) {
     m.axis = r.vec3("direction", Vec3::UnitZ(), "(unit vector)").normalized();
     m.amplitude = r.required("amplitude", "m", Reader::NonNegative);
     m.frequency = r.required("frequency", "Hz", Reader::Positive);
+    m.phase = r.number("phase", 0, "deg") * kPi / 180;
   }
   m.t_start = r.number("start", 0, "s", Reader::NonNegative);
   m.t_end = r.number("end", 1e300, "s", Reader::NonNegative);

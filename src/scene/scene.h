@@ -171,7 +171,9 @@ struct BuiltScene {
   Model model;
   std::vector<int> particles;         // body indices of the particles, in pouring order
   std::vector<int> set_of;            // per body: particle set index, -1 for walls
+  std::vector<int> set_shape;         // per particle set: its model shape (sets may be empty)
   int gate = -1;                      // body index of the orifice gate, -1 if none
+  int vibrator = -1;                  // body index of the hopper's vibrator, -1 if none
   double exit_z = -1e300;             // below this a particle is discharged (m)
   double total_mass = 0;              // (kg)
   std::vector<std::string> notes;     // mesh warnings and derived facts, for the summary

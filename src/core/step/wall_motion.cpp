@@ -31,8 +31,9 @@ void moveWalls(const Model& model, State& state) {
         break;
       }
       case Motion::Sine: {
-        const double ph = 2 * kPi * m.frequency * tc;
-        state.x[i] = b.x0 + m.axis.normalized() * (m.amplitude * std::sin(ph));
+        const double ph = 2 * kPi * m.frequency * tc + m.phase;
+        state.x[i] =
+            b.x0 + m.axis.normalized() * (m.amplitude * (std::sin(ph) - std::sin(m.phase)));
         state.v[i] =
             on ? Vec3(m.axis.normalized() * (m.amplitude * 2 * kPi * m.frequency * std::cos(ph)))
                : Vec3::Zero();
