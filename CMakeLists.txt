@@ -253,6 +253,9 @@ if(FACET_BUILD_TESTS)
     add_test(NAME paraview_opens_the_time_series
              COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/paraview_script.py
                      $<TARGET_FILE:facet> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-scratch)
+    # Alone: beside other tests on a loaded 2-core machine pvbatch's window creation in Xvfb
+    # aborted in all three tries (twice on 2026-12-17); run by itself it passed each time.
+    set_tests_properties(paraview_opens_the_time_series PROPERTIES RUN_SERIAL TRUE)
   else()
     message(WARNING "pvbatch or xvfb-run not found: no test of scripts/paraview_view.py "
                     "(scripts/install-deps.sh installs paraview, python3-paraview and xvfb)")

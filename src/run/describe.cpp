@@ -132,8 +132,7 @@ void checkSizes(const Scene& sc, BuiltScene& b) {
                        unit);
     if (d > 1)
       b.warnings.push_back("[[particles]] '" + p.name + "' is " + fmt("%.4g", d) +
-                           " m across and " + fmt("%.4g", mass) +
-                           " kg: is that meant?" + unit);
+                           " m across and " + fmt("%.4g", mass) + " kg: is that meant?" + unit);
     if (d < 1e-5)
       b.warnings.push_back("[[particles]] '" + p.name + "' is " + fmt("%.3g", d * 1e6) +
                            " micrometres across: is that meant? (lengths are in metres)");
@@ -201,8 +200,8 @@ std::string describeScene(const Scene& sc, const BuiltScene& b) {
       o << (sh.sweep_radius > 0 ? "rounded" : "sharp") << " polyhedron, " << sh.core.verts().size()
         << " vertices, " << sh.core.faces().size() << " faces"
         << (sh.sweep_radius > 0 ? ", r = " + fmt("%.3g", sh.sweep_radius) + " m" : "");
-    o << ", " << fmt("%.4g", sh.volume) << " m^3, " << fmt("%.4g", mass)
-      << " kg each, " << p.material << "\n";
+    o << ", " << fmt("%.4g", sh.volume) << " m^3, " << fmt("%.4g", mass) << " kg each, "
+      << p.material << "\n";
   }
   if (sc.hopper.enabled) {
     const HopperSpec& h = sc.hopper;
@@ -210,6 +209,15 @@ std::string describeScene(const Scene& sc, const BuiltScene& b) {
       << h.half_angle_deg << " deg (wedge " << fmt("%.4g", h.wedgeHeight()) << " m high), orifice "
       << h.orifice << " m" << (sc.two_d ? "" : ", plate gap " + fmt("%.4g", h.gap) + " m")
       << ", walls " << h.wall_thickness << " m thick, " << h.material << "\n";
+    if (h.vibrator.enabled) {
+      const Vibrator& v = h.vibrator;
+      const double w = 2 * kPi * v.frequency;
+      o << "vibrator: on the " << (v.side > 0 ? "+x" : "-x") << " wall, " << fmt("%.4g", v.length)
+        << " m long, its middle " << fmt("%.4g", v.height) << " m above the orifice; from the "
+        << "opening its face moves in by A (1 - cos 2 pi f t), A = " << fmt("%.4g", v.amplitude)
+        << " m, f = " << fmt("%.4g", v.frequency) << " Hz (peak acceleration "
+        << fmt("%.3g", v.amplitude * w * w) << " m/s^2)\n";
+    }
   }
   if (!sc.walls.empty()) {
     o << "walls: " << sc.walls.size() << " more ([[wall]])\n";

@@ -33,8 +33,11 @@ DischargeCounter::Verdict DischargeCounter::update(double t, const std::vector<V
                                                    const std::function<bool(int)>& active,
                                                    const std::function<void(int)>& remove,
                                                    const std::vector<Vec3>* v) {
-  // A particle below the orifice is on its way out: the blockage clock waits for it.
+  // A particle falling below the orifice is on its way out: the blockage clock waits for
+  // it. One that hangs there (a cohesive particle stuck under an arch or to a wall's edge)
+  // is not: falling means moving down faster than 5 % of sqrt(g d), d its bounding diameter.
   bool in_transit = false;
+  const double g = built_.model.options.gravity.norm();
   remaining_ = 0;
   for (int i : built_.particles) {
     if (!active(i)) continue;
@@ -56,7 +59,10 @@ DischargeCounter::Verdict DischargeCounter::update(double t, const std::vector<V
       continue;
     }
     ++remaining_;
-    if (z < 0) in_transit = true;
+    if (z < 0) {
+      const double d = 2 * built_.model.shapes[built_.model.bodies[i].shape].bounding_radius;
+      if (!v || (*v)[i].z() < -0.05 * std::sqrt(g * d)) in_transit = true;
+    }
   }
   if (in_transit) last_out_ = t;
   last_t_ = t;
