@@ -62,9 +62,11 @@ frequency = 20            # Hz
 duration = 0.5            # s
 )";
 
-std::string scene(double amplitude) {
+std::string scene(double amplitude, const std::string& wall = "+x") {
   std::string s = kScene;
   s.replace(s.find("AMPLITUDE"), 9, std::to_string(amplitude));
+  const std::string plus = "wall = \"+x\"";
+  s.replace(s.find(plus), plus.size(), "wall = \"" + wall + "\"");
   s.replace(s.find("SHAPES"), 6, std::string(FACET_SOURCE_DIR) + "/shapes");
   return s;
 }
@@ -87,8 +89,9 @@ struct Shaken {
 
 // The square lands and rests on the vibrator for 0.2 s, then the vibrator runs for 0.3 s (6
 // cycles).
-Shaken shake(double amplitude) {
-  const Scene sc = loadScene(write("vibrator", scene(amplitude)));
+Shaken shake(double amplitude, const std::string& wall = "+x") {
+  const Scene sc = loadScene(write("vibrator", scene(amplitude, wall)));
+  const double side = wall == "+x" ? 1 : -1;
   BuiltScene b;
   buildScene(sc, b);
   REQUIRE(b.vibrator >= 0);
@@ -100,13 +103,13 @@ Shaken shake(double amplitude) {
   // The middle of the vibrator's face, and the square over it.
   const SliceHopper& h = sc.hopper;
   const double z = h.vibrator.height;
-  const Vec3 face(h.halfWidthAt(z), 0, z);
+  const Vec3 face(side * h.halfWidthAt(z), 0, z);
   CHECK(std::abs(n.dot(face - x0) - 0.5 * h.wall_thickness) < 1e-12);
   Simulator sim(b.model);
   const int body = b.particles[0];
   // Side down on the incline: the file's square has its sides along x and z; turned 30
   // degrees about -y its -z side faces down the wall's normal. Placed 0.1 mm clear of it.
-  const Quat turn(Eigen::AngleAxisd(-kPi / 6, Vec3::UnitY()));
+  const Quat turn(Eigen::AngleAxisd(-side * kPi / 6, Vec3::UnitY()));
   const Quat q = (turn * Quat(b.model.shapes[b.model.bodies[body].shape].input_axes)).normalized();
   const double half = 0.005 / std::sqrt(2.0);  // the sharp square's half side (m)
   sim.activate(body, face + (half + 1e-4) * n, q);
@@ -142,13 +145,16 @@ TEST_CASE("a hopper vibrator moves A (1 - cos 2 pi f t) and throws a square off 
   const double calm = 0.2 * gn / (w * w), violent = 3 * gn / (w * w);  // Gamma 0.2 and 3
   const Shaken a = shake(calm);
   const Shaken b = shake(violent);
+  const Shaken c = shake(violent, "-x");  // the mirror image on the other wall
   INFO("A = " << calm << " m: lift-off share " << a.lift_off << "; A = " << violent
-              << " m: " << b.lift_off);
+              << " m: " << b.lift_off << " (+x), " << c.lift_off << " (-x)");
   CHECK(a.worst_position < 1e-12);
   CHECK(b.worst_position < 1e-12);
   CHECK(a.lift_off == 0);
   // At Gamma = 3, cos(w t) < -1/3 over 39 % of the cycle, and the flight lasts longer.
   CHECK(b.lift_off > 0.39);
+  CHECK(c.worst_position < 1e-12);
+  CHECK(c.lift_off > 0.39);
 }
 
 TEST_CASE("bad input: the vibrator must sit on an inclined wall, each mistake named",

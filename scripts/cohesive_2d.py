@@ -1,0 +1,247 @@
+#!/usr/bin/python3
+"""Charts and tables of seeds.md study 2 (cohesive polygons in a 2D wedge hopper) from the
+results that scripts/study.py wrote for scenes/studies/cohesive_2d_*.toml:
+
+    /usr/bin/python3 scripts/cohesive_2d.py [--results scenes/studies/results]
+        [--charts scenes/studies/charts]
+
+- cohesive_2d_critical.csv / _fit.csv (cohesive_2d_shapes.toml): B_c, the 50 % orifice of
+  the logistic fit of the probability of a complete discharge, with its bootstrap interval,
+  and B0 / B100, against the number of corners (circles drawn at the right), in cm and in
+  circumdiameters d (1 cm). Chart cohesive_2d_shapes.png.
+- cohesive_2d_mix.csv / _fit.csv (cohesive_2d_mix.toml), if present: B_c against the share
+  of circles in a pentagon-circle mix, with a straight line fitted through the points (is
+  it linear?). Chart cohesive_2d_mix.png.
+- cohesive_2d_vibrator.csv (cohesive_2d_vibrator.toml): the probability of a complete
+  discharge through 5 cm with the vibrator at each height and amplitude, beside the still
+  hopper's (the shape study's pentagons at 5 cm). Chart cohesive_2d_vibrator.png.
+- cohesive_2d_scaling_runs/ (cohesive_2d_scaling.toml): the flow rate made dimensionless,
+  W / (rho t sqrt(g) d^(3/2)), at full and half size.
+Prints the tables (Markdown) that scenes/studies/REPORT.md quotes.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import re
+import statistics
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+D = 0.01  # the particles' circumdiameter in the full-size scene (m)
+RHO = 2500.0  # kg/m^3
+G = 9.81  # m/s^2
+
+
+def read_csv(path):
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def num(v):
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def corners(label):
+    m = re.match(r"(triangles|squares|pentagons|hexagons|heptagons|octagons|circles)", label)
+    return {"triangles": 3, "squares": 4, "pentagons": 5, "hexagons": 6, "heptagons": 7,
+            "octagons": 8, "circles": math.inf}.get(m.group(1) if m else "", math.nan)
+
+
+def shapes(results, charts):
+    rows = read_csv(os.path.join(results, "cohesive_2d_critical.csv"))
+    fits = read_csv(os.path.join(results, "cohesive_2d_critical_fit.csv"))
+    if not rows or not fits:
+        print("no cohesive_2d_critical.csv yet", file=sys.stderr)
+        return None
+    fits = [f for f in fits if f["particles"] == "cohesive_2d"]
+    rows = [r for r in rows if r["particles"] == "cohesive_2d"]
+    print("\n| particles | " + " | ".join(
+        f"{100 * num(o):g} cm" for o in sorted({r["orifice_m"] for r in rows}, key=num)) +
+        " | B0 | B100 | B_c (50 %) [95 %] |")
+    orifices = sorted({r["orifice_m"] for r in rows}, key=num)
+    print("|---|" + "---|" * (len(orifices) + 3))
+    for f in fits:
+        mine = {r["orifice_m"]: r for r in rows if r["setting"] == f["setting"]}
+        cells = [f"{mine[o]['complete']}/{mine[o]['runs']}" if o in mine else "-"
+                 for o in orifices]
+        p50, lo, hi = (100 * num(f.get(k)) for k in ("p50_orifice_m", "p50_ci_low_m",
+                                                    "p50_ci_high_m"))
+        bc = f"{p50:.2f} [{lo:.1f}, {hi:.1f}]" if not math.isnan(p50) else "-"
+        print(f"| {f['setting']} | " + " | ".join(cells) +
+              f" | {100 * num(f['B0_m']):g} | {100 * num(f['B100_m']):g} | {bc} |")
+    fig, ax = plt.subplots(figsize=(6.5, 4.2), dpi=120)
+    xs, ys, lo_e, hi_e, b0s, b100s = [], [], [], [], [], []
+    for f in fits:
+        n = corners(f["setting"])
+        x = 10 if math.isinf(n) else n
+        p50, lo, hi = (100 * num(f.get(k)) for k in ("p50_orifice_m", "p50_ci_low_m",
+                                                    "p50_ci_high_m"))
+        xs.append(x)
+        ys.append(p50)
+        lo_e.append(p50 - lo if not math.isnan(lo) else 0)
+        hi_e.append(hi - p50 if not math.isnan(hi) else 0)
+        b0s.append(100 * num(f["B0_m"]))
+        b100s.append(100 * num(f["B100_m"]))
+    ax.errorbar(xs, ys, yerr=[lo_e, hi_e], fmt="o", capsize=4, color="C0",
+                label="B_c: 50 % of a logistic fit, 95 % bootstrap interval")
+    ax.plot(xs, b0s, "v", color="C3", label="B0: largest orifice with no complete discharge")
+    ax.plot(xs, b100s, "^", color="C2", label="B100: smallest with every discharge complete")
+    ax.set_xticks([3, 4, 5, 6, 7, 8, 10])
+    ax.set_xticklabels(["3", "4", "5", "6", "7", "8", "circles"])
+    ax.set_xlabel("corners of the regular polygon (all 1 cm across their corners)")
+    ax.set_ylabel("orifice (cm = circumdiameters)")
+    ax.set_title("Cohesive particles (Bo = 1) in a 2D wedge hopper: the critical orifice",
+                 fontsize=10)
+    ax.legend(fontsize=7, loc="upper right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    out = os.path.join(charts, "cohesive_2d_shapes.png")
+    fig.savefig(out)
+    print(f"wrote {out}", file=sys.stderr)
+    return rows
+
+
+def mix(results, charts):
+    fits = read_csv(os.path.join(results, "cohesive_2d_mix_fit.csv"))
+    if not fits:
+        return
+    pts = []
+    for f in fits:
+        m = re.search(r"(\d+) % circles", f["setting"])
+        if m:
+            pts.append((float(m.group(1)), 100 * num(f["p50_orifice_m"]),
+                        100 * num(f["p50_ci_low_m"]), 100 * num(f["p50_ci_high_m"])))
+    pts.sort()
+    if len(pts) < 2:
+        return
+    x = [p[0] for p in pts]
+    y = [p[1] for p in pts]
+    mx, my = statistics.fmean(x), statistics.fmean(y)
+    b = sum((a - mx) * (c - my) for a, c in zip(x, y)) / sum((a - mx) ** 2 for a in x)
+    a = my - b * mx
+    res = [c - (a + b * xx) for xx, c in zip(x, y)]
+    print(f"\nmix: B_c = {a:.2f} cm {b * 100:+.3f} cm per 100 % circles; residuals "
+          + ", ".join(f"{r:+.2f}" for r in res) + " cm")
+    fig, ax = plt.subplots(figsize=(6, 4), dpi=120)
+    ax.errorbar(x, y, yerr=[[c - p[2] for c, p in zip(y, pts)], [p[3] - c for c, p in
+                                                               zip(y, pts)]],
+                fmt="o", capsize=4, label="B_c (50 %), 95 % bootstrap interval")
+    ax.plot([0, 100], [a, a + 100 * b], "--", color="C1", label="straight line, least squares")
+    ax.set_xlabel("circles in the mix (% by number), the rest pentagons")
+    ax.set_ylabel("B_c (cm = circumdiameters)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    out = os.path.join(charts, "cohesive_2d_mix.png")
+    fig.savefig(out)
+    print(f"wrote {out}", file=sys.stderr)
+
+
+def vibrator(results, charts, shape_rows):
+    rows = read_csv(os.path.join(results, "cohesive_2d_vibrator.csv"))
+    if not rows:
+        print("no cohesive_2d_vibrator.csv yet", file=sys.stderr)
+        return
+    still = None
+    for r in shape_rows or []:
+        if r["setting"] == "pentagons" and abs(num(r["orifice_m"]) - 0.05) < 1e-9:
+            still = r
+    by_a = {}
+    for r in rows:
+        m = re.match(r"A ([\d.]+) mm, h ([\d.]+) cm", r["setting"])
+        if not m:
+            continue
+        by_a.setdefault(float(m.group(1)), []).append((float(m.group(2)), r))
+    print("\n| vibrator (20 Hz) | " + " | ".join(
+        f"h {h:g} cm" for h, _ in sorted(next(iter(by_a.values())))) + " |")
+    print("|---|" + "---|" * len(next(iter(by_a.values()))))
+    w = 2 * math.pi * 20
+    fig, ax = plt.subplots(figsize=(6.5, 4.2), dpi=120)
+    for k, (amp, pts) in enumerate(sorted(by_a.items())):
+        pts.sort()
+        print(f"| A {amp:g} mm ({amp * 1e-3 * w * w / G:.1f} g) | " + " | ".join(
+            f"{r['complete']}/{r['runs']}" for _, r in pts) + " |")
+        h = [p[0] for p in pts]
+        p = [num(r["p_complete"]) for _, r in pts]
+        lo = [pp - num(r["ci_low"]) for pp, (_, r) in zip(p, pts)]
+        hi = [num(r["ci_high"]) - pp for pp, (_, r) in zip(p, pts)]
+        ax.errorbar([x + 0.25 * (k - 1) for x in h], p, yerr=[lo, hi], fmt="o-", capsize=3,
+                    label=f"A = {amp:g} mm (peak {amp * 1e-3 * w * w / G:.1f} g)")
+    if still:
+        ps = num(still["p_complete"])
+        ax.axhspan(num(still["ci_low"]), num(still["ci_high"]), color="grey", alpha=0.15)
+        ax.axhline(ps, color="grey", lw=1,
+                   label=f"still hopper: {still['complete']}/{still['runs']} complete")
+        print(f"| still | {still['complete']}/{still['runs']} |")
+    ax.set_xlabel("height of the vibrator's middle above the orifice (cm)")
+    ax.set_ylabel("probability of a complete discharge")
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_title("Pentagons (Bo = 1) through 5 cm with a 20 Hz vibrator on one wall",
+                 fontsize=10)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.text(0.01, 0.01, "bars: 95 % Wilson intervals; shaded: the still hopper's",
+             fontsize=7)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    out = os.path.join(charts, "cohesive_2d_vibrator.png")
+    fig.savefig(out)
+    print(f"wrote {out}", file=sys.stderr)
+
+
+def scaling(results):
+    root = os.path.join(results, "cohesive_2d_scaling_runs")
+    if not os.path.isdir(root):
+        return
+    groups = {}
+    for run in sorted(os.listdir(root)):
+        path = os.path.join(root, run, "summary.json")
+        if not os.path.exists(path):
+            continue
+        with open(path) as f:
+            s = json.load(f)
+        half = "5_mm" in run
+        kind = "circles" if run.startswith("circles") else "pentagons"
+        d, t = (0.5 * D, 0.0025) if half else (D, 0.005)
+        w = s.get("flow_rate_kg_per_s")
+        status = s.get("outcome") or s.get("status")
+        groups.setdefault((kind, half), []).append(
+            (w / (RHO * t * math.sqrt(G) * d ** 1.5) if w else math.nan, status))
+    print("\n| particles | size | runs | W / (rho t sqrt(g) d^1.5), mean +- s.e. | outcomes |")
+    print("|---|---|---|---|---|")
+    for (kind, half), vals in sorted(groups.items()):
+        v = [x for x, st in vals if not math.isnan(x)]
+        m = statistics.fmean(v) if v else math.nan
+        se = statistics.stdev(v) / math.sqrt(len(v)) if len(v) > 1 else math.nan
+        outcomes = ", ".join(sorted({str(st) for _, st in vals}))
+        print(f"| {kind} | {'5 mm' if half else '1 cm'} | {len(vals)} | {m:.3f} +- {se:.3f} "
+              f"| {outcomes} |")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    here = os.path.dirname(os.path.abspath(__file__))
+    ap.add_argument("--results", default=os.path.join(here, "..", "scenes", "studies",
+                                                      "results"))
+    ap.add_argument("--charts", default=os.path.join(here, "..", "scenes", "studies",
+                                                     "charts"))
+    a = ap.parse_args()
+    os.makedirs(a.charts, exist_ok=True)
+    rows = shapes(a.results, a.charts)
+    mix(a.results, a.charts)
+    vibrator(a.results, a.charts, rows)
+    scaling(a.results)
+
+
+if __name__ == "__main__":
+    main()
