@@ -216,16 +216,23 @@ def scaling(results):
         w = s.get("flow_rate_kg_per_s")
         status = s.get("outcome") or s.get("status")
         groups.setdefault((kind, half), []).append(
-            (w / (RHO * t * math.sqrt(G) * d ** 1.5) if w else math.nan, status))
-    print("\n| particles | size | runs | W / (rho t sqrt(g) d^1.5), mean +- s.e. | outcomes |")
-    print("|---|---|---|---|---|")
-    for (kind, half), vals in sorted(groups.items()):
-        v = [x for x, st in vals if not math.isnan(x)]
-        m = statistics.fmean(v) if v else math.nan
+            (w / (RHO * t * math.sqrt(G) * d ** 1.5) if w else math.nan,
+             (s.get("packing_height_m") or math.nan) / d, status))
+
+    def ms(v):
+        v = [x for x in v if not math.isnan(x)]
+        if not v:
+            return "-"
         se = statistics.stdev(v) / math.sqrt(len(v)) if len(v) > 1 else math.nan
-        outcomes = ", ".join(sorted({str(st) for _, st in vals}))
-        print(f"| {kind} | {'5 mm' if half else '1 cm'} | {len(vals)} | {m:.3f} +- {se:.3f} "
-              f"| {outcomes} |")
+        return f"{statistics.fmean(v):.2f} +- {se:.2f}"
+    print("\n| particles | size | runs | W / (rho t sqrt(g) d^1.5) | packing height / d | "
+          "outcomes |")
+    print("|---|---|---|---|---|---|")
+    for (kind, half), vals in sorted(groups.items(), key=lambda kv: (kv[0][0], kv[0][1])):
+        outcomes = ", ".join(f"{k} {n}" for k, n in sorted(
+            {st: sum(1 for *_, x in vals if x == st) for *_, st in vals}.items()))
+        print(f"| {kind} | {'5 mm' if half else '1 cm'} | {len(vals)} | "
+              f"{ms([x for x, _, _ in vals])} | {ms([h for _, h, _ in vals])} | {outcomes} |")
 
 
 def main():
