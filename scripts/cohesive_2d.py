@@ -116,11 +116,14 @@ def mix(results, charts):
     fits = read_csv(os.path.join(results, "cohesive_2d_mix_fit.csv"))
     if not fits:
         return
+    fits = [f for f in fits if f["particles"] == "cohesive_2d_mix"]
     pts = []
     for f in fits:
         m = re.search(r"(\d+) % circles", f["setting"])
-        if m:
-            pts.append((float(m.group(1)), 100 * num(f["p50_orifice_m"]),
+        share = (float(m.group(1)) if m else 0.0 if f["setting"] == "pentagons" else
+                 100.0 if f["setting"] == "circles" else math.nan)
+        if not math.isnan(share) and not math.isnan(num(f["p50_orifice_m"])):
+            pts.append((share, 100 * num(f["p50_orifice_m"]),
                         100 * num(f["p50_ci_low_m"]), 100 * num(f["p50_ci_high_m"])))
     pts.sort()
     if len(pts) < 2:

@@ -452,6 +452,9 @@ def clogging(spec, name, out, seeds, results, spec_dir):
         if gkey == "setting":
             return (0, float(order.get(h, 0)), "")
         return (0, float(h), "") if isinstance(h, (int, float)) else (1, 0.0, str(h))
+    if not rows:
+        print(f"{name}: no finished runs to merge yet", file=sys.stderr)
+        return
     rows.sort(key=lambda r: (angle_key(r[gcol]), r["orifice_m"]))
     fits = []
     rng = random.Random(12345)  # the bootstrap's own seed: the same intervals every time
