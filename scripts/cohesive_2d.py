@@ -5,7 +5,8 @@ results that scripts/study.py wrote for scenes/studies/cohesive_2d_*.toml:
     /usr/bin/python3 scripts/cohesive_2d.py [--results scenes/studies/results]
         [--charts scenes/studies/charts]
 
-- cohesive_2d_critical.csv / _fit.csv (cohesive_2d_shapes.toml): B_c, the 50 % orifice of
+- cohesive_2d_critical.csv / _fit.csv (cohesive_2d_shapes.toml, with the circles' smaller
+  orifices from cohesive_2d_circles.csv / _fit.csv): B_c, the 50 % orifice of
   the logistic fit of the probability of a complete discharge, with its bootstrap interval,
   and B0 / B100, against the number of corners (circles drawn at the right), in cm and in
   circumdiameters d (1 cm). Chart cohesive_2d_shapes.png.
@@ -66,6 +67,15 @@ def shapes(results, charts):
         return None
     fits = [f for f in fits if f["particles"] == "cohesive_2d"]
     rows = [r for r in rows if r["particles"] == "cohesive_2d"]
+    # The circles pass every orifice of the shape study: cohesive_2d_circles.toml takes them
+    # through smaller ones, and its fit (over 2-4 cm; from 4 cm up every run emptied) is theirs.
+    crows = read_csv(os.path.join(results, "cohesive_2d_circles.csv")) or []
+    cfits = read_csv(os.path.join(results, "cohesive_2d_circles_fit.csv")) or []
+    have = {(r["setting"], r["orifice_m"]) for r in rows}
+    rows += [r for r in crows if (r["setting"], r["orifice_m"]) not in have]
+    for cf in cfits:
+        fits = [cf if f["setting"] == cf["setting"] else f for f in fits]
+    fits.sort(key=lambda f: corners(f["setting"]))
     print("\n| particles | " + " | ".join(
         f"{100 * num(o):g} cm" for o in sorted({r["orifice_m"] for r in rows}, key=num)) +
         " | B0 | B100 | B_c (50 %) [95 %] |")
@@ -117,6 +127,10 @@ def mix(results, charts):
     if not fits:
         return
     fits = [f for f in fits if f["particles"] == "cohesive_2d_mix"]
+    # The circles' B_c from their own orifices (cohesive_2d_circles.toml), as in shapes().
+    cfits = {f["setting"]: f for f in read_csv(os.path.join(
+        results, "cohesive_2d_circles_fit.csv")) or []}
+    fits = [cfits.get(f["setting"], f) for f in fits]
     pts = []
     for f in fits:
         m = re.search(r"(\d+) % circles", f["setting"])
@@ -134,6 +148,9 @@ def mix(results, charts):
     b = sum((a - mx) * (c - my) for a, c in zip(x, y)) / sum((a - mx) ** 2 for a in x)
     a = my - b * mx
     res = [c - (a + b * xx) for xx, c in zip(x, y)]
+    print("\n| circles in the mix | B_c (50 %) [95 %] |\n|---|---|")
+    for p in pts:
+        print(f"| {p[0]:g} % | {p[1]:.2f} [{p[2]:.1f}, {p[3]:.1f}] cm |")
     print(f"\nmix: B_c = {a:.2f} cm {b * 100:+.3f} cm per 100 % circles; residuals "
           + ", ".join(f"{r:+.2f}" for r in res) + " cm")
     fig, ax = plt.subplots(figsize=(6, 4), dpi=120)
@@ -166,13 +183,13 @@ def vibrator(results, charts, shape_rows):
         if not m:
             continue
         by_a.setdefault(float(m.group(1)), []).append((float(m.group(2)), r))
-    print("\n| vibrator (20 Hz) | " + " | ".join(
-        f"h {h:g} cm" for h, _ in sorted(next(iter(by_a.values())))) + " |")
+    heights = sorted({h for pts in by_a.values() for h, _ in pts})
+    print("\n| vibrator (20 Hz) | " + " | ".join(f"h {h:g} cm" for h in heights) + " |")
     print("|---|" + "---|" * len(next(iter(by_a.values()))))
     w = 2 * math.pi * 20
     fig, ax = plt.subplots(figsize=(6.5, 4.2), dpi=120)
     for k, (amp, pts) in enumerate(sorted(by_a.items())):
-        pts.sort()
+        pts.sort(key=lambda p: p[0])
         print(f"| A {amp:g} mm ({amp * 1e-3 * w * w / G:.1f} g) | " + " | ".join(
             f"{r['complete']}/{r['runs']}" for _, r in pts) + " |")
         h = [p[0] for p in pts]

@@ -603,13 +603,20 @@ def clogging(spec, name, out, seeds, results, spec_dir):
     targets = [os.path.join(out, "critical_orifice.csv")]
     if spec.get("results"):
         targets.append(os.path.normpath(os.path.join(spec_dir, spec["results"])))
+    def beside(path, what):
+        """critical_orifice.csv's companion files are packing_and_flow.csv and
+        discharge_curves.csv; another results name NAME.csv gets NAME_<what>.csv."""
+        if "critical_orifice" in os.path.basename(path):
+            return path.replace("critical_orifice", what)
+        return path[:-len(".csv")] + "_" + what + ".csv" if path.endswith(".csv") else \
+            path + "_" + what
     for path in targets:
         write_csv(path, rows, "particles")
         write_csv(path.replace(".csv", "_fit.csv"), fits, "particles")
         if extra:
-            write_csv(path.replace("critical_orifice", "packing_and_flow"), extra, "particles")
+            write_csv(beside(path, "packing_and_flow"), extra, "particles")
         if curves:
-            write_csv(path.replace("critical_orifice", "discharge_curves"), curves, "particles")
+            write_csv(beside(path, "discharge_curves"), curves, "particles")
     # Against another particle set in the same results file (the dice study's spheres): the
     # ratio of the flow rates of the complete runs at each half-angle and orifice both have,
     # with its standard error (first order: the two relative errors added in quadrature).
