@@ -108,7 +108,8 @@ Shaken shake(double amplitude, const std::string& wall = "+x") {
   Simulator sim(b.model);
   const int body = b.particles[0];
   // Side down on the incline: the file's square has its sides along x and z; turned 30
-  // degrees about -y its -z side faces down the wall's normal. Placed 0.1 mm clear of it.
+  // degrees about -y (+y on the -x wall) its -z side faces down the wall's normal. Placed 0.1
+  // mm clear of it.
   const Quat turn(Eigen::AngleAxisd(-side * kPi / 6, Vec3::UnitY()));
   const Quat q = (turn * Quat(b.model.shapes[b.model.bodies[body].shape].input_axes)).normalized();
   const double half = 0.005 / std::sqrt(2.0);  // the sharp square's half side (m)
