@@ -22,6 +22,26 @@ void addSlab(HopperWalls& w, const Vec2& a, const Vec2& b, const Vec2& inward, d
   w.pieces.push_back({static_cast<int>(w.shapes.size()) - 1, Vec3(c.x(), 0, c.y()), q});
 }
 
+// A wedge wall a -> b as addSlab, or, with the vibrator on it, in three pieces: a to the
+// vibrator, the vibrator (its middle `mid` from a along the wall), the vibrator to b.
+void addWedgeWall(HopperWalls& w, const Vec2& a, const Vec2& b, const Vec2& inward,
+                  double thickness, double depth, double ext_a, double ext_b,
+                  const std::string& name, bool vibrated, const Vibrator& vib, double mid,
+                  bool a_is_top) {
+  if (!vibrated) {
+    addSlab(w, a, b, inward, thickness, depth, ext_a, ext_b, name);
+    return;
+  }
+  const Vec2 u = (b - a).normalized();
+  const Vec2 p = a + (mid - 0.5 * vib.length) * u, q = a + (mid + 0.5 * vib.length) * u;
+  const std::string above = name + ", above the vibrator", below = name + ", below the vibrator";
+  addSlab(w, a, p, inward, thickness, depth, ext_a, 0, a_is_top ? above : below);
+  addSlab(w, p, q, inward, thickness, depth, 0, 0, "vibrator");
+  w.vibrator = static_cast<int>(w.pieces.size()) - 1;
+  w.vibrator_inward = Vec3(inward.x(), 0, inward.y());
+  addSlab(w, q, b, inward, thickness, depth, 0, ext_b, a_is_top ? below : above);
+}
+
 }  // namespace
 
 double SliceHopper::wedgeHeight() const {
@@ -47,31 +67,13 @@ HopperWalls sliceHopperWalls(const SliceHopper& h, bool two_d) {
   const Vec2 inR = zw > 0 ? Vec2(-zw, hw - ho).normalized() : Vec2(0, 1);  // +x wedge wall
   const Vec2 inL(-inR.x(), inR.y());
   const Vibrator& vib = h.vibrator;
-  if (vib.enabled && vib.side > 0) {
-    // The +x wall from the top down: above the vibrator, the vibrator, below it.
-    const Vec2 top(hw, zw), bottom(ho, 0), u = (bottom - top).normalized();
-    const double s = (zw - vib.height) / std::cos(h.half_angle_deg * kPi / 180);  // from top
-    const Vec2 a = top + (s - 0.5 * vib.length) * u, b = top + (s + 0.5 * vib.length) * u;
-    addSlab(w, top, a, inR, t, depth, t, 0, "hopper wall +x, above the vibrator");
-    addSlab(w, a, b, inR, t, depth, 0, 0, "vibrator");
-    w.vibrator = static_cast<int>(w.pieces.size()) - 1;
-    w.vibrator_inward = Vec3(inR.x(), 0, inR.y());
-    addSlab(w, b, bottom, inR, t, depth, 0, 0, "hopper wall +x, below the vibrator");
-  } else {
-    addSlab(w, Vec2(hw, zw), Vec2(ho, 0), inR, t, depth, t, 0, "hopper wall +x");
-  }
-  if (vib.enabled && vib.side < 0) {
-    const Vec2 bottom(-ho, 0), top(-hw, zw), u = (top - bottom).normalized();
-    const double s = vib.height / std::cos(h.half_angle_deg * kPi / 180);  // from the bottom
-    const Vec2 a = bottom + (s - 0.5 * vib.length) * u, b = bottom + (s + 0.5 * vib.length) * u;
-    addSlab(w, bottom, a, inL, t, depth, 0, 0, "hopper wall -x, below the vibrator");
-    addSlab(w, a, b, inL, t, depth, 0, 0, "vibrator");
-    w.vibrator = static_cast<int>(w.pieces.size()) - 1;
-    w.vibrator_inward = Vec3(inL.x(), 0, inL.y());
-    addSlab(w, b, top, inL, t, depth, 0, t, "hopper wall -x, above the vibrator");
-  } else {
-    addSlab(w, Vec2(-ho, 0), Vec2(-hw, zw), inL, t, depth, 0, t, "hopper wall -x");
-  }
+  // Height per length along a wedge wall (no vibrator on a flat bottom: the reader refuses it).
+  const double slant = vib.enabled ? std::cos(h.half_angle_deg * kPi / 180) : 1.0;
+  // The +x wall from the top down, the -x wall from the orifice up (as they always were).
+  addWedgeWall(w, Vec2(hw, zw), Vec2(ho, 0), inR, t, depth, t, 0, "hopper wall +x",
+               vib.enabled && vib.side > 0, vib, (zw - vib.height) / slant, true);
+  addWedgeWall(w, Vec2(-ho, 0), Vec2(-hw, zw), inL, t, depth, 0, t, "hopper wall -x",
+               vib.enabled && vib.side < 0, vib, vib.height / slant, false);
   // The gate under the orifice, reaching under the wedge walls' ends.
   w.gate = static_cast<int>(w.pieces.size());
   addSlab(w, Vec2(-ho - t, 0), Vec2(ho + t, 0), Vec2(0, 1), t, depth, 0, 0, "gate");

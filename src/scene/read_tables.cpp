@@ -301,8 +301,9 @@ class TableReader {
       sc.particles.push_back(p);
     }
     if (!sc.particles.empty() && total_ == 0)
-      throw SceneError(f + ": [[particles]]: every set has count = 0; expected at least one "
-                           "particle");
+      throw SceneError(f +
+                       ": [[particles]]: every set has count = 0; expected at least one "
+                       "particle");
   }
 
   // [hopper]: the slice hopper
