@@ -87,6 +87,28 @@ TEST_CASE(
   }
   CHECK(lead > 0.1);  // the old curve lagged by a tenth of a second of flow
   CHECK(r.curve.back().passed == 80);
+  CHECK(r.curve.back().resting_mass == 0);  // nothing left to rest
+}
+
+TEST_CASE("discharge: the pile-up left on a flat bottom is the mass not discharged, at rest",
+          "[discharge]") {
+  std::string text = scene("count = 80", "[\"fill\", \"settle\", \"open\", \"discharge\"]");
+  text.replace(text.find("half_angle = 30"), 15, "half_angle = 90");
+  const RunResult r = run("flat", text);
+  INFO(r.message);
+  REQUIRE(r.outcome == Outcome::Stopped);  // heaps beside the orifice, none over it
+  const CurvePoint& end = r.curve.back();
+  const double left = r.total_mass - r.discharged_mass;
+  REQUIRE(left > 0);
+  // The flow stopped 0.3 s before: everything left rests; the spheres (1 cm, no rolling
+  // resistance) leave heaps one layer high, all within 1.5 d of the floor.
+  CHECK_THAT(end.resting_mass, WithinRel(left, 1e-12));
+  CHECK_THAT(end.wall_layer_resting_mass, WithinRel(left, 1e-12));
+  // While it flowed, most of what was still in the hopper moved.
+  double least = 1;
+  for (const CurvePoint& p : r.curve)
+    if (p.fraction < 0.5) least = std::min(least, p.resting_mass / (r.total_mass - p.mass));
+  CHECK(least < 0.5);
 }
 
 TEST_CASE("sliding gate: a particle resting on it drops when the gate's edge passes under it",

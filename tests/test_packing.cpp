@@ -127,3 +127,44 @@ TEST_CASE("flow pattern: the speeds in the wall band and the centre band", "[pac
   CHECK_THAT(f.centre_speed, WithinRel(1.0, 1e-12));
   CHECK_THAT(f.ratio(), WithinRel(0.2, 1e-12));
 }
+
+TEST_CASE("resting mass: the pile-up at rest in the hopper and its layer on the bottom walls",
+          "[packing]") {
+  Rig rig(5);
+  const double d = rig.d(), a = 60 * kPi / 180, B = 0.06;
+  auto nearWall = [&](double along, double dist) {
+    return Vec3(B + along * std::sin(a) - dist * std::cos(a), 0,
+                along * std::cos(a) + dist * std::sin(a));
+  };
+  // At rest: under 5 % of sqrt(g D), D the brick's bounding diameter (0.042 m): 0.032 m/s.
+  const double g = rig.b.model.options.gravity.norm();
+  const double v_rest = 0.05 * std::sqrt(g * 2 * rig.b.model.shapes[0].bounding_radius);
+  std::vector<Vec3> x = {nearWall(0.1, 1.0 * d),   // on the wall, still: both
+                         nearWall(0.15, 0.5 * d),  // on the wall, moving: neither
+                         -nearWall(0.1, 1.6 * d),  // the left wall, beyond the layer: total only
+                         Vec3(0.01, 0, 0.05),      // over the orifice, still: total only
+                         Vec3(0.0, 0, -0.01)};     // below the orifice plane: neither
+  std::vector<Vec3> v = {Vec3(0.9 * v_rest, 0, 0), Vec3(0, 0, -1.1 * v_rest), Vec3::Zero(),
+                         Vec3(0, 0.5 * v_rest, 0), Vec3::Zero()};
+  x[2].z() = -x[2].z();  // mirrored in x only
+  const auto all = [](int) { return true; };
+  const double m = rig.b.model.bodies[rig.b.particles[0]].mass;
+  RestingMass r = restingMass(rig.sc, rig.b, meanEquivalentDiameter(rig.b), x, v, all);
+  CHECK_THAT(r.total, WithinRel(3 * m, 1e-12));
+  CHECK_THAT(r.wall_layer, WithinRel(m, 1e-12));
+  // Inactive (discharged) particles are not counted.
+  r = restingMass(rig.sc, rig.b, d, x, v, [](int i) { return i != 0; });
+  CHECK_THAT(r.total, WithinRel(2 * m, 1e-12));
+  CHECK(r.wall_layer == 0);
+  // A flat bottom: the layer is the floor's, within 1.5 d of z = 0 beside the orifice.
+  rig.sc.hopper.half_angle_deg = 90;
+  x = {Vec3(0.1, 0, 1.4 * d), Vec3(-0.1, 0, 1.6 * d), Vec3(0.05, 0, 0.5 * d), Vec3(0.2, 0, 0.5 * d),
+       Vec3(0.3, 0, 0.5 * d)};  // over the floor, above the layer, over the hole, floor, outside
+  v.assign(5, Vec3::Zero());
+  r = restingMass(rig.sc, rig.b, d, x, v, all);
+  CHECK_THAT(r.total, WithinRel(5 * m, 1e-12));
+  CHECK_THAT(r.wall_layer, WithinRel(2 * m, 1e-12));
+  // Without a slice hopper there are no bottom walls to name.
+  rig.sc.hopper.enabled = false;
+  CHECK(std::isnan(restingMass(rig.sc, rig.b, d, x, v, all).wall_layer));
+}

@@ -17,6 +17,8 @@ DischargeCounter::DischargeCounter(const Scene& scene, const BuiltScene& built, 
       next_sample_(now),
       discharged_(discharged),
       mass_(mass),
+      d_mean_(meanEquivalentDiameter(built)),
+      resting_{std::nan(""), std::nan("")},
       last_z_(built.model.bodies.size(), std::numeric_limits<double>::quiet_NaN()),
       crossed_(built.model.bodies.size(), -1.0),
       crossed_v_(built.model.bodies.size(),
@@ -26,7 +28,10 @@ DischargeCounter::DischargeCounter(const Scene& scene, const BuiltScene& built, 
       passed_mass_before_(mass) {}
 
 void DischargeCounter::sample(double t) {
-  curve_.push_back({t - open_time_, discharged_, mass_, mass_ / built_.total_mass});
+  CurvePoint p{t - open_time_, discharged_, mass_, mass_ / built_.total_mass};
+  p.resting_mass = resting_.total;
+  p.wall_layer_resting_mass = resting_.wall_layer;
+  curve_.push_back(p);
 }
 
 DischargeCounter::Verdict DischargeCounter::update(double t, const std::vector<Vec3>& x,
@@ -66,6 +71,7 @@ DischargeCounter::Verdict DischargeCounter::update(double t, const std::vector<V
   }
   if (in_transit) last_out_ = t;
   last_t_ = t;
+  if (v) resting_ = restingMass(scene_, built_, d_mean_, x, *v, active);
   if (t >= next_sample_ - 1e-12) {
     sample(t);
     next_sample_ += scene_.output.curve_interval;

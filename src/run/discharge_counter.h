@@ -9,6 +9,7 @@
 #include <functional>
 #include <vector>
 
+#include "run/packing.h"
 #include "run/result.h"
 
 namespace facet {
@@ -26,7 +27,7 @@ class DischargeCounter {
   // One pass at time t over positions x (m): each active particle below exit_z is counted
   // and `remove`d; a curve point is taken every curve_interval.
   // With `v` (m/s), each particle's velocity at the first update below the orifice plane
-  // is kept (crossingVelocities).
+  // is kept (crossingVelocities), and the curve points carry the resting mass (RestingMass).
   Verdict update(double t, const std::vector<Vec3>& x, const std::function<bool(int)>& active,
                  const std::function<void(int)>& remove, const std::vector<Vec3>* v = nullptr);
   void sample(double t);  // a curve point at t (the last one, when the stage ends)
@@ -53,6 +54,8 @@ class DischargeCounter {
   double open_time_, last_out_, next_sample_;
   int discharged_, remaining_ = 0, over_ = 0;
   double mass_;
+  double d_mean_;        // the particles' mean equivalent diameter (m)
+  RestingMass resting_;  // at the last update with velocities (NaN before)
   std::vector<CurvePoint> curve_;
   struct Passage {
     double t, mass;  // crossing time (s), mass (kg)

@@ -55,37 +55,62 @@ PackingStats measurePacking(const Scene& sc, const BuiltScene& b, const Simulato
   return out;
 }
 
-FlowPattern measureFlowPattern(const Scene& sc, const BuiltScene& b, const Simulator& sim) {
-  FlowPattern f;
-  const Model& m = b.model;
-  const State& st = sim.state();
-  double d = 0;
-  int n = 0;
-  for (int i : b.particles) d += equivalentDiameter(m.shapes[m.bodies[i].shape]), ++n;
-  if (n == 0) return f;
-  d /= n;
-  const SliceHopper& h = sc.hopper;
+BottomWallCoords bottomWallCoords(const SliceHopper& h, const Vec3& x) {
   const double a = h.half_angle_deg * kPi / 180;
   const double B = 0.5 * h.orifice;
+  const double ax = std::abs(x.x());
+  BottomWallCoords c;
+  // The wedge wall's inner face is the line from the orifice's edge at the half-angle from
+  // the vertical (a flat bottom: the floor beside the orifice).
+  c.dist = -(ax - B) * std::cos(a) + x.z() * std::sin(a);
+  c.along = (ax - B) * std::sin(a) + x.z() * std::cos(a);
+  c.wall_len = h.half_angle_deg >= 90 ? 0.5 * h.width - B : h.wedgeHeight() / std::cos(a);
+  c.beside = ax > B;
+  return c;
+}
+
+double meanEquivalentDiameter(const BuiltScene& b) {
+  double d = 0;
+  for (int i : b.particles) d += equivalentDiameter(b.model.shapes[b.model.bodies[i].shape]);
+  return b.particles.empty() ? 0 : d / static_cast<double>(b.particles.size());
+}
+
+RestingMass restingMass(const Scene& sc, const BuiltScene& b, double d_mean,
+                        const std::vector<Vec3>& x, const std::vector<Vec3>& v,
+                        const std::function<bool(int)>& active) {
+  RestingMass out;
+  const Model& m = b.model;
+  const double g = m.options.gravity.norm();
+  if (!sc.hopper.enabled) out.wall_layer = std::nan("");
+  for (int i : b.particles) {
+    if (!active(i) || x[i].z() < 0) continue;
+    const double d = 2 * m.shapes[m.bodies[i].shape].bounding_radius;
+    if (v[i].norm() >= 0.05 * std::sqrt(g * d)) continue;
+    out.total += m.bodies[i].mass;
+    if (sc.hopper.enabled && bottomWallCoords(sc.hopper, x[i]).near(1.5 * d_mean))
+      out.wall_layer += m.bodies[i].mass;
+  }
+  return out;
+}
+
+FlowPattern measureFlowPattern(const Scene& sc, const BuiltScene& b, const Simulator& sim) {
+  FlowPattern f;
+  const State& st = sim.state();
+  if (b.particles.empty()) return f;
+  const double d = meanEquivalentDiameter(b);
+  const SliceHopper& h = sc.hopper;
   const double z_top = h.half_angle_deg >= 90 ? 3 * d : h.wedgeHeight();
-  const double wall_len =
-      h.half_angle_deg >= 90 ? 0.5 * h.width - B : h.wedgeHeight() / std::cos(a);
   double wall = 0, centre = 0;
   for (int i : b.particles) {
     if (!sim.active(i)) continue;
     const Vec3& x = st.x[i];
     if (x.z() < 0 || x.z() > z_top) continue;
     const double speed = st.v[i].norm();
-    const double ax = std::abs(x.x());
-    if (ax < 1.5 * d) {
+    if (std::abs(x.x()) < 1.5 * d) {
       centre += speed;
       ++f.centre_particles;
     }
-    // Distance from the wedge wall's inner face (the line from the orifice's edge at the
-    // half-angle from the vertical), and how far along it from the orifice.
-    const double dist = -(ax - B) * std::cos(a) + x.z() * std::sin(a);
-    const double along = (ax - B) * std::sin(a) + x.z() * std::cos(a);
-    if (ax > B && dist < 1.5 * d && along >= 0 && along <= wall_len) {
+    if (bottomWallCoords(h, x).near(1.5 * d)) {
       wall += speed;
       ++f.wall_particles;
     }

@@ -1,6 +1,7 @@
 // What a run reports: how it ended, what each stage cost, the discharge curve and the
 // numbers derived from it. Units: SI.
 #pragma once
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,9 @@ struct CurvePoint {
   double fraction = 0;                          // of the particles' total mass
   int passed = 0;                               // past the orifice plane by t (and removed since)
   double passed_mass = 0, passed_fraction = 0;  // (kg), (-)
+  // At rest in the hopper at t, all of it and the layer on the bottom walls (kg; packing.h,
+  // RestingMass; NaN where not measured).
+  double resting_mass = std::nan(""), wall_layer_resting_mass = std::nan("");
 };
 
 struct StageStat {
@@ -61,6 +65,7 @@ struct RunResult {
   PackingStats packing;        // the packing before opening (after settle)
   FlowPattern flow_pattern;    // near the walls and the centre line, at half the mass out
   int particles = 0, discharged = 0;
+  double total_mass = 0;                     // of the particles (kg)
   double discharged_mass = 0, fraction = 0;  // (kg), (-)
   bool blocked = false;
   double blocked_at = -1;     // time since opening of the last particle out (s)

@@ -129,6 +129,7 @@ class Runner {
         progress_(o.progress_every, [this](const std::string& line) { say(line); }) {
     r_.dt = b.model.options.dt;
     r_.particles = static_cast<int>(b.particles.size());
+    r_.total_mass = b.total_mass;
     sim_.setProfiling(o.profile);
     if (measure_.active()) observers_.push_back({&measure_, 0, false});
     for (RunObserver* obs : o.observers) observers_.push_back({obs, 0, true});

@@ -69,6 +69,19 @@ std::string summaryJson(const Scene& sc, const RunResult& r) {
             : ordered_json(nullptr);
     j["flow_pattern_at_half"] = fp;
   }
+  // The pile-up on the bottom walls when the discharge stage ended (packing.h, RestingMass).
+  if (!r.curve.empty() && std::isfinite(r.curve.back().resting_mass)) {
+    ordered_json rm;
+    const CurvePoint& e = r.curve.back();
+    rm["time_since_open_s"] = num(e.t);
+    rm["mass_kg"] = num(e.resting_mass);
+    rm["wall_layer_mass_kg"] = num(e.wall_layer_resting_mass);
+    const double total = r.total_mass;
+    rm["fraction_of_all"] = total > 0 ? num(e.resting_mass / total) : ordered_json(nullptr);
+    rm["wall_layer_fraction_of_all"] =
+        total > 0 ? num(e.wall_layer_resting_mass / total) : ordered_json(nullptr);
+    j["resting_at_end"] = rm;
+  }
   j["settle_kinetic_energy_per_particle_J"] = num(r.settle_ke);
   j["fill_end_s"] = num(r.fill_end);
   j["settle_end_s"] = num(r.settle_end);
@@ -104,11 +117,13 @@ std::string summaryJson(const Scene& sc, const RunResult& r) {
 std::string dischargeCsv(const std::vector<CurvePoint>& curve) {
   std::ostringstream c;
   c << "time_since_open_s,particles_discharged,mass_discharged_kg,fraction_discharged,"
-       "particles_past_orifice,mass_past_orifice_kg,fraction_past_orifice\n";
+       "particles_past_orifice,mass_past_orifice_kg,fraction_past_orifice,resting_mass_kg,"
+       "wall_layer_resting_mass_kg\n";
   c << std::setprecision(9);
   for (const CurvePoint& p : curve)
     c << p.t << "," << p.particles << "," << p.mass << "," << p.fraction << "," << p.passed << ","
-      << p.passed_mass << "," << p.passed_fraction << "\n";
+      << p.passed_mass << "," << p.passed_fraction << "," << p.resting_mass << ","
+      << p.wall_layer_resting_mass << "\n";
   return c.str();
 }
 
