@@ -273,3 +273,19 @@ TEST_CASE(
     }
   }
 }
+
+TEST_CASE("bad input: cohesion on sharp polyhedra under the volume law is refused, not ignored",
+          "[badinput]") {
+  // The volume law acts on the overlap alone; it once ran such a scene with no cohesion at all.
+  const std::vector<std::string> cohesive = {"material.d6.cohesion_force=0.01",
+                                             "material.d6.cohesion_distance=0.0005"};
+  std::vector<std::string> sharp = cohesive;
+  sharp.push_back("particles.d6.shape=\"../shapes/d6.obj\"");
+  CHECK_THAT(check(kDrop, sharp), Contains("calibration_drop_d6.toml") &&
+                                      Contains("cohesion between materials 'd6' and") &&
+                                      Contains("volume law for sharp polyhedra has no cohesion") &&
+                                      Contains("rounding"));
+  // The same die rounded takes the cohesion, and the sharp one without it runs.
+  CHECK_THAT(check(kDrop, cohesive), !Contains("cohesion"));
+  CHECK_THAT(check(kDrop, {"particles.d6.shape=\"../shapes/d6.obj\""}), !Contains("cohesion"));
+}

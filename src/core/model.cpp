@@ -122,6 +122,14 @@ void Model::finalize(double impact_speed) {
       int wrench_points = points;
       std::string volume_note;
       if (usesVolumeLaw(options, si, sj, p.law)) {
+        // The law's energy is of the overlap alone: it has no gap for cohesion to act across.
+        if (p.fc > 0)
+          throw ModelError("cohesion between materials '" + materials[i->material].name +
+                           "' and '" + materials[j->material].name + "' (shapes '" + si.name +
+                           "' and '" + sj.name +
+                           "'): the volume law for sharp polyhedra has no cohesion (it acts on "
+                           "the overlap and has no gap to attract across); give the particles a "
+                           "rounding (m), or drop cohesion_force and cohesion_distance");
         const bool sharp_j = isSharpSolid(sj);
         // The volume law (contact/volume_law.h): one wrench, whose stiffness kn (|S| / A)^2
         // grows with the overlap's vector area |S|, at most half the smaller surface.
