@@ -119,6 +119,16 @@ TEST_CASE("overlap of sharp dice: volume, centroid and vector areas against brut
     posePolyhedron(ca, 0, randomQuat(rng), Vec3(0.3, -0.1, 0.2), A);
     posePolyhedron(cb, 0, randomQuat(rng), xb, B);
     const Overlap o = polyhedronOverlap(A, B);
+    // The prefilter (a face wholly outside one plane dropped unclipped) changes the work,
+    // not the result: the same bits as the first implementation's order.
+    const Overlap o0 = polyhedronOverlap(A, B, false);
+    CHECK(o.volume == o0.volume);
+    CHECK(o.pieces == o0.pieces);
+    CHECK((o.centroid.array() == o0.centroid.array()).all());
+    CHECK((o.area_a.array() == o0.area_a.array()).all());
+    CHECK((o.area_b.array() == o0.area_b.array()).all());
+    CHECK((o.moment_a.array() == o0.moment_a.array()).all());
+    CHECK((o.moment_b.array() == o0.moment_b.array()).all());
     const Oracle r = oracle(planesOf(A, B), reach);
     if (r.unresolved) {
       ++unresolved;

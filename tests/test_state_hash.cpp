@@ -21,8 +21,9 @@ namespace {
 
 // Runs a scene file's stages for `duration` (s, rounded to whole steps) and returns the
 // state's hash.
-uint64_t sceneHash(const std::string& path, double duration, long* active = nullptr) {
-  const Scene sc = loadScene(path);
+uint64_t sceneHash(const std::string& path, double duration, long* active = nullptr,
+                   const std::vector<std::string>& sets = {}) {
+  const Scene sc = loadScene(path, sets);
   BuiltScene b;
   buildScene(sc, b);
   const long steps = std::lround(duration / b.model.options.dt);
@@ -54,6 +55,19 @@ TEST_CASE("pinned state hash: the main job's first 0.3 s", "[hash]") {
               static_cast<unsigned long long>(h), active);
   CHECK(active > 100);  // 400 dice/s poured: most of the 161 are in
   CHECK(h == 0xc3f933596d568ce7ull);
+}
+
+TEST_CASE("pinned state hash: the main job's dice sharp (the volume law), first 0.6 s",
+          "[hash]") {
+  std::vector<std::string> sharp;
+  for (const char* d : {"d4", "d6", "d8", "d10", "d20"})
+    sharp.push_back(std::string("particles.") + d + ".shape=\"../shapes/" + d + ".obj\"");
+  long active = 0;
+  const uint64_t h = sceneHash(FACET_SOURCE_DIR "/scenes/demo.toml", 0.6, &active, sharp);
+  std::printf("sharp demo hash after 0.6 s: 0x%016llx (%ld dice in)\n",
+              static_cast<unsigned long long>(h), active);
+  CHECK(active > 150);  // 400 dice/s poured: nearly all of the 161 are in, the first landed
+  CHECK(h == 0x6829fae932ffd1d2ull);
 }
 
 TEST_CASE("pinned state hash: the dice heap of facet bench heap", "[hash]") {

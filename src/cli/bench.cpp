@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -15,9 +16,11 @@
 #include "bench/scenarios.h"
 #include "bench/tessellations.h"
 #include "cli/commands.h"
+#include "collision/overlap.h"
 #include "core/simulator.h"
 #include "core/state.h"
 #include "core/threads.h"
+#include "geometry/dice.h"
 #include "io/snapshot.h"
 #include "run/discharge_counter.h"
 #include "run/runner.h"
@@ -393,6 +396,72 @@ int benchHull() {
     std::printf("%-34s %8zu %8zu %8zu %12.2e %10.1f\n", t.name.c_str(), t.points.size(),
                 h.verts().size(), h.faces().size(), polyhedronMoments(h).volume / v - 1, ms);
     std::fflush(stdout);
+  }
+  return 0;
+}
+
+// The exact overlap of two sharp dice (issue 14's volume law), the first implementation's
+// order of work against the prefiltered one, on the same pairs in one run: every pair of the
+// five dice in random orientations, centres along a random direction at the distance where
+// the overlap first exceeds 1 mm^3 (shallow: what a settled pile holds; by bisection), 0.3
+// to 1 times the sum of their bounding radii (deep, and some apart), or 1 to 1.3 times the
+// distance of first touch (apart, as most of a pile's candidate pairs are).
+int benchOverlap() {
+  std::mt19937_64 rng(2026);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> g;
+  std::vector<ConvexPolyhedron> dice;
+  for (const DieSpec& d : seedDice()) dice.push_back(sharpDie(d.kind, d.volume));
+  struct PairPoses {
+    PosedPolyhedron a, b;
+  };
+  const int n = 2000;
+  std::vector<PairPoses> shallow(n), deep(n), apart(n);
+  for (int k = 0; k < n; ++k) {
+    const ConvexPolyhedron& ca = dice[k % 5];
+    const ConvexPolyhedron& cb = dice[(k / 5) % 5];
+    auto quat = [&] { return Quat(g(rng), g(rng), g(rng), g(rng)).normalized(); };
+    const Quat qa = quat(), qb = quat();
+    Vec3 dir(g(rng), g(rng), g(rng));
+    dir.normalize();
+    const double reach = ca.boundingRadius() + cb.boundingRadius();
+    for (auto* set : {&deep, &shallow, &apart})
+      posePolyhedron(ca, 0, qa, Vec3::Zero(), (*set)[k].a);
+    posePolyhedron(cb, 0, qb, (0.3 + 0.7 * u(rng)) * reach * dir, deep[k].b);
+    // The distances where the overlap first exceeds 1 mm^3 and where it first appears.
+    auto bisect = [&](double above) {
+      double lo = 0, hi = reach;  // overlapping at lo, not at hi
+      for (int it = 0; it < 50; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        posePolyhedron(cb, 0, qb, mid * dir, shallow[k].b);
+        (polyhedronOverlap(shallow[k].a, shallow[k].b).volume > above ? lo : hi) = mid;
+      }
+      return hi;
+    };
+    const double touch = bisect(0);
+    posePolyhedron(cb, 0, qb, bisect(1e-9) * dir, shallow[k].b);
+    posePolyhedron(cb, 0, qb, (1 + 0.3 * u(rng)) * touch * dir, apart[k].b);
+  }
+  std::printf(
+      "facet bench overlap: %d pairs of sharp dice a set (every pair of d4, d6, d8, "
+      "d10, d20), one thread\n",
+      n);
+  std::printf("%-44s %14s %14s %8s\n", "pairs", "first (us)", "prefilter (us)", "speedup");
+  for (const auto& [name, set] : {std::pair<const char*, const std::vector<PairPoses>*>{
+                                      "shallow (overlap up to 1 mm^3)", &shallow},
+                                  {"deep (centres 0.3-1 x the reach apart)", &deep},
+                                  {"apart (1-1.3 x the distance of first touch)", &apart}}) {
+    double us[2] = {0, 0}, check[2] = {0, 0};
+    const int reps = 20;
+    for (int rep = 0; rep < reps; ++rep)
+      for (int m = 0; m < 2; ++m) {  // interleaved: the machine's drift falls on both
+        const auto t0 = std::chrono::steady_clock::now();
+        for (const PairPoses& p : *set) check[m] += polyhedronOverlap(p.a, p.b, m == 1).volume;
+        us[m] += 1e6 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      }
+    for (double& t : us) t /= reps * static_cast<double>(set->size());
+    if (check[0] != check[1]) throw std::runtime_error("bench overlap: the two orders differ");
+    std::printf("%-44s %14.3f %14.3f %8.2f speedup\n", name, us[0], us[1], us[0] / us[1]);
   }
   return 0;
 }

@@ -28,9 +28,10 @@ struct RenderArgs {
 int render(const RenderArgs& a);
 int benchRender(const std::string& scene, int frames);
 
-// facet bench heap | spheres | hull | hopper | baseline
+// facet bench heap | spheres | hull | overlap | hopper | baseline
 int benchSteps(const std::string& which);  // heap or spheres
 int benchHull();
+int benchOverlap();
 struct BenchHopperArgs {
   std::string scene = "scenes/slice_hopper_60_dice.toml", from;
   std::vector<std::string> sets;

@@ -141,6 +141,9 @@ int main(int argc, char** argv) {
   bench->add_subcommand("spheres",
                         "the same for 322 spheres in the 45 x 2.5 cm slice at dt = 1e-5 s");
   bench->add_subcommand("hull", "convex hulls of tessellations from 8 to 100 000 points");
+  bench->add_subcommand("overlap",
+                        "the exact overlap of two sharp dice (the volume law): the first "
+                        "implementation against the prefiltered one, us per pair");
   BenchHopperArgs bh;
   CLI::App* hopper = bench->add_subcommand(
       "hopper",
@@ -305,6 +308,7 @@ int main(int argc, char** argv) {
       if (which == "discs") return benchDiscs(bd);
       if (which == "mesh") return benchMesh(bm);
       if (which == "hull") return benchHull();
+      if (which == "overlap") return benchOverlap();
 #ifdef FACET_HAVE_RENDER
       if (which == "render") return benchRender(benchScene, frames);
 #endif

@@ -20,7 +20,12 @@ namespace facet {
 
 // The overlap of two sharp posed polyhedra (their rounding radius is ignored). Faces of A
 // and B in one plane with the same outward normal are counted once (as A's).
-Overlap polyhedronOverlap(const PosedPolyhedron& a, const PosedPolyhedron& b);
+// `prefilter = false`: the first implementation's order of work, the same result (for
+// `facet bench overlap` and its test). With `gap`, a pair found apart by a face plane of
+// either (the other wholly beyond it) gets a lower bound on their distance there (m; left as
+// it was otherwise).
+Overlap polyhedronOverlap(const PosedPolyhedron& a, const PosedPolyhedron& b, bool prefilter = true,
+                          double* gap = nullptr);
 
 // The overlap of a sharp posed polyhedron A with the half-space n . x <= offset (a plane
 // wall, B): S_B is the wall's area inside A times n.

@@ -39,7 +39,9 @@ void detectPair(const Model& model, const State& state, Workspace& ws, int a, in
     Overlap o;
     double vol_b = 0;
     if (sharp_b) {
-      o = polyhedronOverlap(ws.posed(model, state, a), ws.posed(model, state, b));
+      // Found apart, the pair's gap lets the next steps skip it until the bodies could have
+      // closed it (manifold(): pairs that cannot touch yet).
+      o = polyhedronOverlap(ws.posed(model, state, a), ws.posed(model, state, b), true, gap);
       vol_b = sb.volume;
     } else {
       const Vec3 m = state.q[b] * Vec3::UnitZ();
