@@ -27,27 +27,28 @@ void clip(const Polygon& in, const Vec3& n, double d, double eps, Polygon& out) 
 }
 
 // Signed distances of a solid's vertices from another's face planes, n . x - d (m): row v,
-// column j.
+// column j, and each column's least and greatest.
 struct Distances {
-  std::vector<double> d;
+  std::vector<double> d, lo, hi;
   size_t cols = 0;
   void fill(const PosedPolyhedron& a, const Vec3* n, const double* off, size_t planes) {
     cols = planes;
     d.resize(a.verts.size() * planes);
+    lo.assign(planes, 1e300);
+    hi.assign(planes, -1e300);
     for (size_t v = 0; v < a.verts.size(); ++v)
-      for (size_t j = 0; j < planes; ++j) d[v * planes + j] = n[j].dot(a.verts[v]) - off[j];
+      for (size_t j = 0; j < planes; ++j) {
+        const double x = n[j].dot(a.verts[v]) - off[j];
+        d[v * planes + j] = x;
+        lo[j] = std::min(lo[j], x), hi[j] = std::max(hi[j], x);
+      }
   }
   double at(size_t v, size_t j) const { return d[v * cols + j]; }
   // The largest over the planes of the least over the vertices: > 0 when a plane has every
   // vertex beyond it (by at least that much, m).
   double separation() const {
-    const size_t rows = cols ? d.size() / cols : 0;
     double best = -1e300;
-    for (size_t j = 0; j < cols; ++j) {
-      double least = 1e300;
-      for (size_t v = 0; v < rows && least > best; ++v) least = std::min(least, at(v, j));
-      best = std::max(best, least);
-    }
+    for (double x : lo) best = std::max(best, x);
     return best;
   }
 };
@@ -140,22 +141,12 @@ void clipFaces(const PosedPolyhedron& a, const Vec3* bn, const double* bd, size_
   const auto& faces = a.core->faces();
   std::vector<int>& planes = acc.planes;
   planes.clear();
-  for (size_t j = 0; j < nb; ++j) {
-    bool needed = !a_to_b;
-    for (size_t v = 0; v < a.verts.size() && !needed; ++v) needed = a_to_b->at(v, j) > eps;
-    if (needed) planes.push_back(static_cast<int>(j));
-  }
-  const size_t nbv = b_to_a ? b_to_a->d.size() / std::max<size_t>(b_to_a->cols, 1) : 0;
+  for (size_t j = 0; j < nb; ++j)
+    if (!a_to_b || a_to_b->hi[j] > eps) planes.push_back(static_cast<int>(j));
   const double margin = 1e3 * eps;  // b clear of a face's plane by more than round-off
   for (size_t f = 0; f < faces.size(); ++f) {
-    if (b_to_a) {  // b on one side of this face's plane: the face cannot meet it
-      double lo = 1e300, hi = -1e300;
-      for (size_t v = 0; v < nbv; ++v) {
-        const double x = b_to_a->at(v, f);
-        lo = std::min(lo, x), hi = std::max(hi, x);
-      }
-      if (lo > margin || hi < -margin) continue;
-    }
+    // b on one side of this face's plane: the face cannot meet it.
+    if (b_to_a && (b_to_a->lo[f] > margin || b_to_a->hi[f] < -margin)) continue;
     if (skip_shared) {
       bool shared = false;
       for (size_t j = 0; j < nb && !shared; ++j)
