@@ -27,6 +27,12 @@ DischargeCounter::DischargeCounter(const Scene& scene, const BuiltScene& built, 
       passed_before_(discharged),
       passed_mass_before_(mass) {}
 
+void DischargeCounter::finish(double t, const std::vector<Vec3>& x,
+                              const std::function<bool(int)>& active, const std::vector<Vec3>* v) {
+  if (v) resting_ = restingMass(scene_, built_, d_mean_, x, *v, active);
+  sample(t);
+}
+
 void DischargeCounter::sample(double t) {
   CurvePoint p{t - open_time_, discharged_, mass_, mass_ / built_.total_mass};
   p.resting_mass = resting_.total;
@@ -71,8 +77,8 @@ DischargeCounter::Verdict DischargeCounter::update(double t, const std::vector<V
   }
   if (in_transit) last_out_ = t;
   last_t_ = t;
-  if (v) resting_ = restingMass(scene_, built_, d_mean_, x, *v, active);
-  if (t >= next_sample_ - 1e-12) {
+  if (t >= next_sample_ - 1e-12) {  // the resting mass only where a curve point is taken
+    if (v) resting_ = restingMass(scene_, built_, d_mean_, x, *v, active);
     sample(t);
     next_sample_ += scene_.output.curve_interval;
   }

@@ -31,6 +31,10 @@ class DischargeCounter {
   Verdict update(double t, const std::vector<Vec3>& x, const std::function<bool(int)>& active,
                  const std::function<void(int)>& remove, const std::vector<Vec3>* v = nullptr);
   void sample(double t);  // a curve point at t (the last one, when the stage ends)
+  // The last curve point, at the stage's end, with the resting mass measured there when `v`
+  // is given (update() measures it only at the points it takes).
+  void finish(double t, const std::vector<Vec3>& x, const std::function<bool(int)>& active,
+              const std::vector<Vec3>* v = nullptr);
 
   // The curve with both clocks filled in (the "passed" columns need the removals after
   // each point's time, so they are filled from the crossing times at the end).
@@ -55,7 +59,7 @@ class DischargeCounter {
   int discharged_, remaining_ = 0, over_ = 0;
   double mass_;
   double d_mean_;        // the particles' mean equivalent diameter (m)
-  RestingMass resting_;  // at the last update with velocities (NaN before)
+  RestingMass resting_;  // at the last curve point with velocities (NaN before)
   std::vector<CurvePoint> curve_;
   struct Passage {
     double t, mass;  // crossing time (s), mass (kg)

@@ -568,7 +568,7 @@ class Runner {
       }
       step();
     }
-    count.sample(sim_.state().time);
+    count.finish(sim_.state().time, sim_.state().x, active, &sim_.state().v);
     r_.curve = count.curve();
     r_.first_through = count.firstThrough();
     r_.crossed_at = count.crossingTimes();
