@@ -119,8 +119,9 @@ TEST_CASE("overlap of sharp dice: volume, centroid and vector areas against brut
     posePolyhedron(ca, 0, randomQuat(rng), Vec3(0.3, -0.1, 0.2), A);
     posePolyhedron(cb, 0, randomQuat(rng), xb, B);
     const Overlap o = polyhedronOverlap(A, B);
-    // The prefilter (a face wholly outside one plane dropped unclipped) changes the work,
-    // not the result: the same bits as the first implementation's order.
+    // The prefilter (faces and planes that cannot contribute dropped unclipped, a pair apart
+    // by a face plane returned at once) changes the work, not the result: the same bits as
+    // the first implementation's order.
     const Overlap o0 = polyhedronOverlap(A, B, false);
     CHECK(o.volume == o0.volume);
     CHECK(o.pieces == o0.pieces);
