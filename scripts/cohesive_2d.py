@@ -211,7 +211,7 @@ def vibrator(results, charts, shape_rows):
                  fontsize=10)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
-    fig.text(0.01, 0.01, "bars: 95 % Wilson intervals; shaded: the still hopper's",
+    fig.text(0.01, 0.01, "bars: 95 % Wilson intervals; shaded: the still hopper's 95 % interval",
              fontsize=7)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     out = os.path.join(charts, "cohesive_2d_vibrator.png")

@@ -355,7 +355,7 @@ def main():
         ax.set_title(name, fontsize=10)
     axes[0].set_ylabel("probability density (1/(m/s))")
     axes[0].set_yscale("log")
-    axes[2].legend(fontsize=8, title="since opening")
+    axes[2].legend(fontsize=8, title="since opening", loc="upper left")  # clear of the bars
     fig.suptitle(f"{title}: speed distributions over time", fontsize=10)
     fig.tight_layout()
     fig.savefig(chart + "_velocities.png", dpi=110)

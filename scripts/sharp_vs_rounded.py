@@ -17,7 +17,6 @@ rounded*).
 import argparse
 import collections
 import csv
-import json
 import math
 import os
 import statistics
@@ -26,6 +25,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+import study  # noqa: E402  (scripts/study.py, beside this file: read_run)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 RESULTS = os.path.join(HERE, "..", "scenes", "studies", "results")
@@ -50,12 +51,9 @@ def bar(x):
 
 
 def read_run(d):
-    with open(os.path.join(d, "summary.json")) as f:
-        s = json.load(f)
-    with open(os.path.join(d, "run.json")) as f:
-        rec = json.load(f)
-    cpu = os.path.join(d, "cpu_time_s")
-    s["cpu_s"] = float(open(cpu).read()) if os.path.exists(cpu) else s.get("wall_time_s")
+    """study.py's reading of a finished run (summary, CPU time), with every column of its
+    discharge curve (the pile-up's too) in place of the fractions alone."""
+    s = study.read_run(d)
     curve = []
     path = os.path.join(d, "discharge.csv")
     if os.path.exists(path):
@@ -63,7 +61,6 @@ def read_run(d):
             for row in csv.DictReader(f):
                 curve.append({k: float(v) for k, v in row.items()})
     s["curve"] = curve
-    s["seed_run"] = rec["seed"]
     return s
 
 
@@ -118,7 +115,7 @@ def summarise(runs):
                 "wall_layer_fraction_of_all") for r in flowing]),
             ("resting_at_half", [at_half(r, "resting_mass_kg") for r in runs]),
             ("wall_layer_at_half", [at_half(r, "wall_layer_resting_mass_kg") for r in runs]),
-            ("cpu_min", [r["cpu_s"] / 60 for r in runs if r.get("cpu_s")])):
+            ("cpu_min", [r["cpu_time_s"] / 60 for r in runs if r.get("cpu_time_s")])):
         row[key], row[key + "_sem"], _ = msem(vals)
     return row
 
@@ -203,7 +200,7 @@ def main():
         if "sharp" in flows and "rounded" in flows:
             (m1, e1), (m2, e2) = flows["sharp"], flows["rounded"]
             print(f"  sharp / rounded: {m1 / m2:.3f} +- {m1 / m2 * math.hypot(e1 / m1, e2 / m2):.3f}")
-    cpu_h = sum(r["cpu_s"] for runs in by.values() for r in runs if r.get("cpu_s")) / 3600
+    cpu_h = sum(r["cpu_time_s"] for runs in by.values() for r in runs if r.get("cpu_time_s")) / 3600
     print(f"\n{sum(len(v) for v in by.values())} runs, {cpu_h:.2f} CPU hours")
     keys = ["half_angle_deg", "representation"] + [k for k in rows[0] if k not in (
         "half_angle_deg", "representation")]

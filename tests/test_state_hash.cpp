@@ -57,8 +57,7 @@ TEST_CASE("pinned state hash: the main job's first 0.3 s", "[hash]") {
   CHECK(h == 0xc3f933596d568ce7ull);
 }
 
-TEST_CASE("pinned state hash: the main job's dice sharp (the volume law), first 0.6 s",
-          "[hash]") {
+TEST_CASE("pinned state hash: the main job's dice sharp (the volume law), first 0.6 s", "[hash]") {
   std::vector<std::string> sharp;
   for (const char* d : {"d4", "d6", "d8", "d10", "d20"})
     sharp.push_back(std::string("particles.") + d + ".shape=\"../shapes/" + d + ".obj\"");
