@@ -4,6 +4,7 @@ scenes/studies/beverloo_2d.toml and writes the tables and charts of the REPORT's
 *2D discs against Beverloo*.
 
     /usr/bin/python3 scripts/beverloo.py [--runs DIR] [--out DIR] [--charts DIR]
+        [--thickness-runs DIR]
 
 Per run (results/beverloo_2d.csv): half-angle (deg), orifice (m), outcome, fraction
 discharged, the steady flow rate W (kg/s per metre of depth: the discs are 1 m thick) and the
@@ -20,6 +21,16 @@ rho_b = 1800 kg/m^3 throughout: 40 % voidage, as the study takes it.
 
 Charts: W against D per half-angle with the 2D fits; W^(2/3) and W^(2/5) against D (the form
 that fits is the one that comes out straight).
+
+Replications (results/beverloo_2d_replicas.csv): at each point with more than one seed
+(beverloo_2d_replicas.toml, beverloo_2d_blocking.toml) the mean steady rate, its standard
+deviation over the seeds and their coefficient of variation; and the 45-degree fit's rms
+residual against that scatter (a fit that is right leaves residuals no larger than the noise).
+
+Thickness (results/beverloo_2d_thickness.csv, from beverloo_2d_thickness.toml's archive
+results/beverloo_2d_thickness_runs/ if present): per setting the rate per metre of depth (kg/s
+divided by the thickness), the packing height and the kinetic energy a disc at the end of
+settling, as mean and standard error over the seeds.
 """
 import argparse
 import csv
@@ -120,11 +131,102 @@ def fit_fixed(D, W, n):
     return best
 
 
+def mean_sd(v):
+    m = sum(v) / len(v)
+    sd = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else float("nan")
+    return m, sd
+
+
+def replicas(rows, fits, out):
+    """Points with more than one seed: the seeds' scatter of the steady rate."""
+    points = {}
+    for r in rows:
+        if steady(r):
+            points.setdefault((r["half_angle_deg"], r["orifice_m"]), []).append(
+                r["flow_rate_kg_per_s_per_m"])
+    reps = {k: v for k, v in sorted(points.items(), key=lambda kv: (kv[0][0], -kv[0][1]))
+            if len(v) > 1}
+    tmp = os.path.join(out, "beverloo_2d_replicas.csv.part")
+    with open(tmp, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["half_angle_deg", "orifice_m", "seeds", "flow_rate_mean_kg_per_s_per_m",
+                    "flow_rate_sd_kg_per_s_per_m", "cv"])
+        for (ang, d), v in reps.items():
+            m, sd = mean_sd(v)
+            w.writerow([f"{ang:g}", f"{d:g}", len(v), f"{m:.5g}", f"{sd:.3g}", f"{sd / m:.3f}"])
+    os.replace(tmp, os.path.join(out, "beverloo_2d_replicas.csv"))
+    if not reps:
+        return
+    print("\nreplications (steady runs only):")
+    print("| half-angle | orifice | seeds | W mean (kg/s per m) | sd | cv |")
+    print("|---|---|---|---|---|---|")
+    pooled_ss, pooled_dof = 0.0, 0
+    for (ang, d), v in reps.items():
+        m, sd = mean_sd(v)
+        print(f"| {ang:g} | {100 * d:g} cm | {len(v)} | {m:.1f} | {sd:.2f} | {sd / m:.3f} |")
+        if d / D_DISC >= MIN_RATIO - 1e-9 and ang in fits:
+            pooled_ss += sum((x - m) ** 2 for x in v)
+            pooled_dof += len(v) - 1
+    for ang, fi in fits.items():
+        if pooled_dof and any(a == ang for a, _ in reps):
+            print(f"half-angle {ang:g}: fit rms residual {math.sqrt(fi['sse'] / fi['n_points']):.2f}"
+                  f" kg/s per m over {fi['n_points']} runs; the seeds' pooled sd at D/d >= "
+                  f"{MIN_RATIO}: {math.sqrt(pooled_ss / pooled_dof):.2f} ({pooled_dof} dof)")
+
+
+def thickness(runs_dir, out):
+    if not os.path.isdir(runs_dir):
+        return
+    groups = {}
+    for name in sorted(os.listdir(runs_dir)):
+        sp = os.path.join(runs_dir, name, "summary.json")
+        if not os.path.exists(sp):
+            continue
+        with open(sp) as f:
+            s = json.load(f)
+        o = overrides(s)
+        t = float(o.get("particles.disc.thickness", 1.0))
+        label = name.rsplit("_seed", 1)[0]
+        with open(os.path.join(runs_dir, name, "cpu_time_s")) as f:
+            cpu = float(f.read())
+        groups.setdefault(label, []).append({
+            "t": t, "w": s["flow_rate_kg_per_s"] / t, "h": s["packing_height_m"],
+            "ke": s["settle_kinetic_energy_per_particle_J"], "cpu": cpu,
+            "ke_limit": float(o.get("settle.ke_per_particle", 1e-5))})
+    if not groups:
+        return
+    tmp = os.path.join(out, "beverloo_2d_thickness.csv.part")
+    print("\nthickness (flat bottom, 10 cm):")
+    print("| discs | settled to | seeds | W (kg/s per m of depth) | packing height (m) | "
+          "KE a disc at the end of settle (J) | CPU s a run |")
+    print("|---|---|---|---|---|---|---|")
+    with open(tmp, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["setting", "thickness_m", "settle_ke_per_particle_J", "seeds",
+                    "flow_rate_kg_per_s_per_m", "flow_rate_sem", "packing_height_m",
+                    "packing_height_sem_m", "settle_ke_mean_J", "cpu_time_mean_s"])
+        for label, v in sorted(groups.items(), key=lambda kv: -kv[1][0]["t"]):
+            wm, wsd = mean_sd([x["w"] for x in v])
+            hm, hsd = mean_sd([x["h"] for x in v])
+            ke = sum(x["ke"] for x in v) / len(v)
+            cpu = sum(x["cpu"] for x in v) / len(v)
+            n = len(v)
+            w.writerow([label, f"{v[0]['t']:g}", f"{v[0]['ke_limit']:g}", n, f"{wm:.5g}",
+                        f"{wsd / math.sqrt(n):.3g}", f"{hm:.5g}", f"{hsd / math.sqrt(n):.3g}",
+                        f"{ke:.3g}", f"{cpu:.0f}"])
+            print(f"| {v[0]['t']:g} m | {v[0]['ke_limit']:g} J | {n} | {wm:.1f} +- "
+                  f"{wsd / math.sqrt(n):.1f} | {hm:.4f} +- {hsd / math.sqrt(n):.4f} | {ke:.2g} | "
+                  f"{cpu:.0f} |")
+    os.replace(tmp, os.path.join(out, "beverloo_2d_thickness.csv"))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", default=os.path.join(TOP, "scenes/studies/results/beverloo_2d_runs"))
     ap.add_argument("--out", default=os.path.join(TOP, "scenes/studies/results"))
     ap.add_argument("--charts", default=os.path.join(TOP, "scenes/studies/charts"))
+    ap.add_argument("--thickness-runs", default=os.path.join(
+        TOP, "scenes/studies/results/beverloo_2d_thickness_runs"))
     a = ap.parse_args()
     rows = read_runs(a.runs)
     rows.sort(key=lambda r: (r["half_angle_deg"], -r["orifice_m"]))
@@ -188,6 +290,8 @@ def main():
     for ang, fi in fits.items():
         print(f"{ang:10g} {fi['C']:8.3f} {fi['k']:7.2f}")
     print(f"exponent free: n = {n_best:.2f}, 95 % interval [{interval[0]:.2f}, {interval[1]:.2f}]")
+    replicas(rows, fits, a.out)
+    thickness(a.thickness_runs, a.out)
     print("the study's 3D form (g/min, cm; rho_b 1.8 g/cm^3) against the measured rate per metre:")
     for r in rows:
         if r["half_angle_deg"] != 90 or not steady(r):

@@ -13,9 +13,11 @@ results that scripts/study.py wrote for scenes/studies/cohesive_2d_*.toml:
 - cohesive_2d_mix.csv / _fit.csv (cohesive_2d_mix.toml), if present: B_c against the share
   of circles in a pentagon-circle mix, with a straight line fitted through the points (is
   it linear?). Chart cohesive_2d_mix.png.
-- cohesive_2d_vibrator.csv (cohesive_2d_vibrator.toml): the probability of a complete
-  discharge through 5 cm with the vibrator at each height and amplitude, beside the still
-  hopper's (the shape study's pentagons at 5 cm). Chart cohesive_2d_vibrator.png.
+- cohesive_2d_vibrator.csv / _fit.csv (cohesive_2d_vibrator.toml): the complete discharges
+  through 4 to 7 cm with the vibrator at each height and amplitude and in the still hopper
+  (the shape study's pentagons); B_c per setting from its own logistic fit and from curves
+  with one slope shared by every setting, whose shifts from the still hopper (with 95 %
+  intervals) say whether and where a vibrator lowers B_c. Chart cohesive_2d_vibrator.png.
 - cohesive_2d_scaling_runs/ (cohesive_2d_scaling.toml): the flow rate made dimensionless,
   W / (rho t sqrt(g) d^(3/2)), at full and half size.
 Prints the tables (Markdown) that scenes/studies/REPORT.md quotes.
@@ -29,6 +31,7 @@ import re
 import statistics
 import sys
 
+import numpy as np
 import matplotlib
 
 matplotlib.use("Agg")
@@ -168,51 +171,129 @@ def mix(results, charts):
     print(f"wrote {out}", file=sys.stderr)
 
 
-def vibrator(results, charts, shape_rows):
+def shared_slope_fit(groups, ref):
+    """Logistic curves with one slope for every group and a shift each: logit p = a_g + b D,
+    by maximum likelihood over the binomial counts (Newton's method). `groups` maps a label to
+    [(D in m, complete, runs)]. Returns {label: (B_c, shift from `ref`, its 95 % half-width)}
+    (B_c = -a_g / b, the 50 % orifice; the half-width from the inverse of the information
+    matrix by the delta method) and the slope b (1/m), or None where it does not converge."""
+    labels = sorted(lab for lab, g in groups.items()
+                    if 0 < sum(k for _, k, _ in g) < sum(n for _, _, n in g))
+    if ref not in labels:
+        return None
+    m = len(labels)
+    x0 = statistics.fmean(d for g in groups.values() for d, _, _ in g)
+    theta = np.zeros(m + 1)  # a_g (about x0, in cm), then b (per cm)
+    for _ in range(200):
+        grad = np.zeros(m + 1)
+        hess = np.zeros((m + 1, m + 1))
+        for i, lab in enumerate(labels):
+            for d, k, n in groups[lab]:
+                u = 100 * (d - x0)
+                p = 1 / (1 + math.exp(-max(-700, min(700, theta[i] + theta[m] * u))))
+                r, w = k - n * p, n * p * (1 - p)
+                grad[i] += r
+                grad[m] += r * u
+                hess[i, i] += w
+                hess[i, m] += w * u
+                hess[m, i] += w * u
+                hess[m, m] += w * u * u
+        try:
+            step = np.linalg.solve(hess + 1e-9 * np.eye(m + 1), grad)
+        except np.linalg.LinAlgError:
+            return None
+        theta += step
+        if np.max(np.abs(step)) < 1e-10:
+            break
+    else:
+        return None
+    cov = np.linalg.inv(hess)
+    b = theta[m]
+    if not b > 0 or np.max(np.abs(theta[:m])) > 50:
+        return None
+    r = labels.index(ref)
+    out = {}
+    for i, lab in enumerate(labels):
+        bc = x0 + (-theta[i] / b) / 100
+        grad_shift = np.zeros(m + 1)  # shift = -(a_i - a_r) / b, in cm
+        grad_shift[i] -= 1 / b
+        grad_shift[r] += 1 / b
+        grad_shift[m] = (theta[i] - theta[r]) / b ** 2
+        shift = -(theta[i] - theta[r]) / b / 100
+        half = 1.96 * math.sqrt(max(float(grad_shift @ cov @ grad_shift), 0.0)) / 100
+        out[lab] = (bc, shift, half)
+    return out, b
+
+
+def vibrator(results, charts):
     rows = read_csv(os.path.join(results, "cohesive_2d_vibrator.csv"))
+    fits = read_csv(os.path.join(results, "cohesive_2d_vibrator_fit.csv")) or []
     if not rows:
         print("no cohesive_2d_vibrator.csv yet", file=sys.stderr)
         return
-    still = None
-    for r in shape_rows or []:
-        if r["setting"] == "pentagons" and abs(num(r["orifice_m"]) - 0.05) < 1e-9:
-            still = r
-    by_a = {}
+    still = "pentagons"  # the still hopper: the shape study's pentagons, the same runs
+    groups = {}
     for r in rows:
-        m = re.match(r"A ([\d.]+) mm, h ([\d.]+) cm", r["setting"])
-        if not m:
-            continue
-        by_a.setdefault(float(m.group(1)), []).append((float(m.group(2)), r))
-    heights = sorted({h for pts in by_a.values() for h, _ in pts})
-    print("\n| vibrator (20 Hz) | " + " | ".join(f"h {h:g} cm" for h in heights) + " |")
-    print("|---|" + "---|" * len(next(iter(by_a.values()))))
+        groups.setdefault(r["setting"], []).append((num(r["orifice_m"]), int(r["complete"]),
+                                                    int(r["runs"])))
+    shared = shared_slope_fit(groups, still)
+    fit_of = {f["setting"]: f for f in fits}
+    orifices = sorted({num(r["orifice_m"]) for r in rows})
     w = 2 * math.pi * 20
+
+    def describe(label):
+        m = re.match(r"A ([\d.]+) mm, h ([\d.]+) cm", label)
+        return (float(m.group(1)), float(m.group(2))) if m else None
+
+    order = sorted(groups, key=lambda lab: (describe(lab) or (0, 0)))
+    print("\n| vibrator (20 Hz) | " + " | ".join(f"{100 * o:g} cm" for o in orifices) +
+          " | B_c (own fit) [95 %] | B_c (shared slope) | shift from still [95 %] |")
+    print("|---|" + "---|" * (len(orifices) + 3))
+    for lab in order:
+        mine = {d: (k, n) for d, k, n in groups[lab]}
+        cells = [f"{mine[o][0]}/{mine[o][1]}" if o in mine else "-" for o in orifices]
+        f = fit_of.get(lab, {})
+        p50, lo, hi = (100 * num(f.get(k)) for k in ("p50_orifice_m", "p50_ci_low_m",
+                                                    "p50_ci_high_m"))
+        own = f"{p50:.2f} [{lo:.1f}, {hi:.1f}]" if not math.isnan(p50) else "-"
+        if shared and lab in shared[0]:
+            bc, shift, half = shared[0][lab]
+            sh = (f"{100 * bc:.2f}", "reference" if lab == still else
+                  f"{100 * shift:+.2f} [{100 * (shift - half):+.2f}, {100 * (shift + half):+.2f}]")
+        else:
+            sh = ("-", "-")
+        d = describe(lab)
+        name = "still" if lab == still else f"A {d[0]:g} mm ({d[0] * 1e-3 * w * w / G:.1f} g), " \
+            f"h {d[1]:g} cm"
+        print(f"| {name} | " + " | ".join(cells) + f" | {own} | {sh[0]} | {sh[1]} |")
+    if shared:
+        print(f"shared slope: {shared[1]:.2f} per cm of orifice (logit)")
+    else:
+        print("the shared-slope fit did not converge", file=sys.stderr)
+        return
     fig, ax = plt.subplots(figsize=(6.5, 4.2), dpi=120)
+    bc_still = shared[0][still][0]
+    by_a = {}
+    for lab in order:
+        d = describe(lab)
+        if d and lab in shared[0]:
+            by_a.setdefault(d[0], []).append((d[1], shared[0][lab]))
     for k, (amp, pts) in enumerate(sorted(by_a.items())):
-        pts.sort(key=lambda p: p[0])
-        print(f"| A {amp:g} mm ({amp * 1e-3 * w * w / G:.1f} g) | " + " | ".join(
-            f"{r['complete']}/{r['runs']}" for _, r in pts) + " |")
-        h = [p[0] for p in pts]
-        p = [num(r["p_complete"]) for _, r in pts]
-        lo = [pp - num(r["ci_low"]) for pp, (_, r) in zip(p, pts)]
-        hi = [num(r["ci_high"]) - pp for pp, (_, r) in zip(p, pts)]
-        ax.errorbar([x + 0.25 * (k - 1) for x in h], p, yerr=[lo, hi], fmt="o-", capsize=3,
+        h = [x + 0.3 * (k - 0.5) for x, _ in pts]
+        y = [100 * (bc_still + v[1]) for _, v in pts]
+        e = [100 * v[2] for _, v in pts]
+        ax.errorbar(h, y, yerr=e, fmt="o-", capsize=3,
                     label=f"A = {amp:g} mm (peak {amp * 1e-3 * w * w / G:.1f} g)")
-    if still:
-        ps = num(still["p_complete"])
-        ax.axhspan(num(still["ci_low"]), num(still["ci_high"]), color="grey", alpha=0.15)
-        ax.axhline(ps, color="grey", lw=1,
-                   label=f"still hopper: {still['complete']}/{still['runs']} complete")
-        print(f"| still | {still['complete']}/{still['runs']} |")
+    ax.axhline(100 * bc_still, color="grey", lw=1,
+               label=f"still hopper: B_c = {100 * bc_still:.2f} cm")
     ax.set_xlabel("height of the vibrator's middle above the orifice (cm)")
-    ax.set_ylabel("probability of a complete discharge")
-    ax.set_ylim(-0.05, 1.05)
-    ax.set_title("Pentagons (Bo = 1) through 5 cm with a 20 Hz vibrator on one wall",
+    ax.set_ylabel("effective B_c: 50 % orifice (cm)")
+    ax.set_title("Pentagons (Bo = 1), 20 Hz vibrator on one wall: the critical orifice",
                  fontsize=10)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
-    fig.text(0.01, 0.01, "bars: 95 % Wilson intervals; shaded: the still hopper's 95 % interval",
-             fontsize=7)
+    fig.text(0.01, 0.01, "logistic curves with one shared slope, a shift per setting; bars: "
+             "95 % interval of the shift from the still hopper", fontsize=7)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     out = os.path.join(charts, "cohesive_2d_vibrator.png")
     fig.savefig(out)
@@ -264,9 +345,9 @@ def main():
                                                      "charts"))
     a = ap.parse_args()
     os.makedirs(a.charts, exist_ok=True)
-    rows = shapes(a.results, a.charts)
+    shapes(a.results, a.charts)
     mix(a.results, a.charts)
-    vibrator(a.results, a.charts, rows)
+    vibrator(a.results, a.charts)
     scaling(a.results)
 
 
