@@ -18,6 +18,9 @@ results that scripts/study.py wrote for scenes/studies/cohesive_2d_*.toml:
   (the shape study's pentagons); B_c per setting from its own logistic fit and from curves
   with one slope shared by every setting, whose shifts from the still hopper (with 95 %
   intervals) say whether and where a vibrator lowers B_c. Chart cohesive_2d_vibrator.png.
+- cohesive_2d_bond.csv / _fit.csv (cohesive_2d_bond.toml), if present: the circles' B_c
+  against the Bond number (0, 0.5, 2 and 4, with the scene's 1 from the circle runs above).
+  Chart cohesive_2d_bond.png.
 - cohesive_2d_scaling_runs/ (cohesive_2d_scaling.toml): the flow rate made dimensionless,
   W / (rho t sqrt(g) d^(3/2)), at full and half size.
 Prints the tables (Markdown) that scenes/studies/REPORT.md quotes.
@@ -173,7 +176,7 @@ def mix(results, charts):
 
 def shared_slope_fit(groups, ref):
     """Logistic curves with one slope for every group and a shift each: logit p = a_g + b D,
-    by maximum likelihood over the binomial counts (Newton's method). `groups` maps a label to
+    by maximum likelihood over the binomial counts (damped Newton, a weak ridge on b). `groups` maps a label to
     [(D in m, complete, runs)]. Returns {label: (B_c, shift from `ref`, its 95 % half-width)}
     (B_c = -a_g / b, the 50 % orifice; the half-width from the inverse of the information
     matrix by the delta method) and the slope b (1/m), or None where it does not converge."""
@@ -183,6 +186,8 @@ def shared_slope_fit(groups, ref):
         return None
     m = len(labels)
     x0 = statistics.fmean(d for g in groups.values() for d, _, _ in g)
+    ds = [d for g in groups.values() for d, _, _ in g]
+    ridge = 1e-3 * (100 * (max(ds) - min(ds)) or 1.0) ** 2
     theta = np.zeros(m + 1)  # a_g (about x0, in cm), then b (per cm)
     for _ in range(200):
         grad = np.zeros(m + 1)
@@ -198,12 +203,19 @@ def shared_slope_fit(groups, ref):
                 hess[i, m] += w * u
                 hess[m, i] += w * u
                 hess[m, m] += w * u * u
+        # study.py's weak ridge on the slope (1e-3 in units of the orifice range), so that
+        # counts that separate all but perfectly still give a finite, steep curve.
+        grad[m] -= ridge * theta[m]
+        hess[m, m] += ridge
         try:
             step = np.linalg.solve(hess + 1e-9 * np.eye(m + 1), grad)
         except np.linalg.LinAlgError:
             return None
+        big = float(np.max(np.abs(step)))
+        if big > 2:  # damped: a steep curve's first steps overshoot
+            step *= 2 / big
         theta += step
-        if np.max(np.abs(step)) < 1e-10:
+        if big < 1e-10:
             break
     else:
         return None
@@ -225,6 +237,21 @@ def shared_slope_fit(groups, ref):
     return out, b
 
 
+def own_bc(f, lo_cm, hi_cm):
+    """A setting's own logistic B_c with its bootstrap interval (cm), as text; '-' where the
+    counts do not rise with the orifice (no positive slope), interval ends past the orifices
+    run shown as bounds."""
+    if not num(f.get("logistic_b_per_m")) > 0:
+        return "-"
+    p50, lo, hi = (100 * num(f.get(k)) for k in ("p50_orifice_m", "p50_ci_low_m",
+                                                "p50_ci_high_m"))
+    if math.isnan(p50) or not lo_cm - 1 <= p50 <= hi_cm + 1:
+        return "-"
+    low = f"{lo:.1f}" if lo >= lo_cm - 1 else f"< {lo_cm - 1:g}"
+    high = f"{hi:.1f}" if hi <= hi_cm + 1 else f"> {hi_cm + 1:g}"
+    return f"{p50:.2f} [{low}, {high}]"
+
+
 def vibrator(results, charts):
     rows = read_csv(os.path.join(results, "cohesive_2d_vibrator.csv"))
     fits = read_csv(os.path.join(results, "cohesive_2d_vibrator_fit.csv")) or []
@@ -232,12 +259,19 @@ def vibrator(results, charts):
         print("no cohesive_2d_vibrator.csv yet", file=sys.stderr)
         return
     still = "pentagons"  # the still hopper: the shape study's pentagons, the same runs
+    # Its 7 and 8 cm runs (all complete) from the shape study, so that its curve is anchored.
+    have = {r["orifice_m"] for r in rows if r["setting"] == still}
+    rows = rows + [r for r in read_csv(os.path.join(results, "cohesive_2d_critical.csv")) or []
+                   if r["setting"] == still and r["orifice_m"] not in have]
     groups = {}
     for r in rows:
         groups.setdefault(r["setting"], []).append((num(r["orifice_m"]), int(r["complete"]),
                                                     int(r["runs"])))
     shared = shared_slope_fit(groups, still)
     fit_of = {f["setting"]: f for f in fits}
+    for f in read_csv(os.path.join(results, "cohesive_2d_critical_fit.csv")) or []:
+        if f["setting"] == still:  # its own fit over 4-8 cm, the shape study's
+            fit_of[still] = f
     orifices = sorted({num(r["orifice_m"]) for r in rows})
     w = 2 * math.pi * 20
 
@@ -252,10 +286,7 @@ def vibrator(results, charts):
     for lab in order:
         mine = {d: (k, n) for d, k, n in groups[lab]}
         cells = [f"{mine[o][0]}/{mine[o][1]}" if o in mine else "-" for o in orifices]
-        f = fit_of.get(lab, {})
-        p50, lo, hi = (100 * num(f.get(k)) for k in ("p50_orifice_m", "p50_ci_low_m",
-                                                    "p50_ci_high_m"))
-        own = f"{p50:.2f} [{lo:.1f}, {hi:.1f}]" if not math.isnan(p50) else "-"
+        own = own_bc(fit_of.get(lab, {}), 100 * orifices[0], 100 * orifices[-1])
         if shared and lab in shared[0]:
             bc, shift, half = shared[0][lab]
             sh = (f"{100 * bc:.2f}", "reference" if lab == still else
@@ -296,6 +327,101 @@ def vibrator(results, charts):
              "95 % interval of the shift from the still hopper", fontsize=7)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     out = os.path.join(charts, "cohesive_2d_vibrator.png")
+    fig.savefig(out)
+    print(f"wrote {out}", file=sys.stderr)
+
+
+def bond(results, charts):
+    """B_c of the circles against the Bond number (cohesive_2d_bond.toml), with the scene's
+    Bo = 1 from the shape and circle studies."""
+    rows = read_csv(os.path.join(results, "cohesive_2d_bond.csv"))
+    fits = read_csv(os.path.join(results, "cohesive_2d_bond_fit.csv"))
+    if not rows or not fits:
+        return
+    # Bo = 1: the circles of cohesive_2d_shapes.toml (4-8 cm) and cohesive_2d_circles.toml
+    # (2-4 cm), whose fit is the circles' B_c (as in shapes()).
+    base = [r for r in (read_csv(os.path.join(results, "cohesive_2d_critical.csv")) or [])
+            if r["setting"] == "circles"]
+    crows = [r for r in (read_csv(os.path.join(results, "cohesive_2d_circles.csv")) or [])
+             if r["setting"] == "circles"]
+    have = {r["orifice_m"] for r in crows}
+    one = crows + [r for r in base if r["orifice_m"] not in have]
+    cfit = [f for f in (read_csv(os.path.join(results, "cohesive_2d_circles_fit.csv")) or [])
+            if f["setting"] == "circles"]
+
+    def bo(label):
+        m = re.search(r"Bo ([\d.]+)", label)
+        return float(m.group(1)) if m else math.nan
+    table = {bo(f["setting"]): (f, [r for r in rows if r["setting"] == f["setting"]])
+             for f in fits}
+    if cfit and one:
+        table[1.0] = (cfit[0], one)
+    orifices = sorted({r["orifice_m"] for _, rs in table.values() for r in rs}, key=num)
+    print("\n| circles | " + " | ".join(f"{100 * num(o):g} cm" for o in orifices) +
+          " | B0 | B100 | B_c (50 %) [95 %] |")
+    print("|---|" + "---|" * (len(orifices) + 3))
+    xs, ys, lo_e, hi_e = [], [], [], []
+    for b in sorted(table):
+        f, rs = table[b]
+        mine = {r["orifice_m"]: r for r in rs}
+        cells = [f"{mine[o]['complete']}/{mine[o]['runs']}" if o in mine else "-"
+                 for o in orifices]
+        p50, lo, hi = (100 * num(f.get(k)) for k in ("p50_orifice_m", "p50_ci_low_m",
+                                                    "p50_ci_high_m"))
+        bc = f"{p50:.2f} [{lo:.1f}, {hi:.1f}]" if not math.isnan(p50) else "-"
+        # B0 and B100 as study.py has them, over the rows merged here (Bo 1 has two files):
+        # the largest orifice with no complete run; the smallest from which on all were.
+        pts = sorted((num(r["orifice_m"]), int(r["complete"]), int(r["runs"])) for r in rs)
+        b0 = max((d for d, k, _ in pts if k == 0), default=math.nan)
+        b100 = math.nan
+        for d, k, n in reversed(pts):
+            if k < n:
+                break
+            b100 = d
+        print(f"| Bo {b:g} | " + " | ".join(cells) + f" | {100 * b0:g} | " +
+              ("-" if math.isnan(b100) else f"{100 * b100:g}") + f" | {bc} |")
+        if not math.isnan(p50):
+            xs.append(b)
+            ys.append(p50)
+            lo_e.append(p50 - lo if not math.isnan(lo) else 0)
+            hi_e.append(hi - p50 if not math.isnan(hi) else 0)
+    # The same runs with a run that reached the time limit after 90 % or more had left (a few
+    # particles held on a wall or at the orifice's edge, trickling) counted as complete.
+    alt = {}
+    for b in sorted(table):
+        prefix = "circles_orifice_" if b == 1.0 else \
+            re.sub(r"[^A-Za-z0-9]+", "_", table[b][0]["setting"]).strip("_") + "_orifice_"
+        counts = {}
+        for name in sorted(os.listdir(os.path.join(results, "cohesive_2d_runs"))):
+            if not name.startswith(prefix):
+                continue
+            with open(os.path.join(results, "cohesive_2d_runs", name, "summary.json")) as f:
+                sm = json.load(f)
+            d = round(float(name[len(prefix):].rsplit("_seed", 1)[0].replace("_", ".")), 4)
+            ok = sm["status"] in ("complete", "stopped") or (
+                sm["status"] == "time limit" and sm["fraction_discharged"] >= 0.9)
+            k, n = counts.get(d, (0, 0))
+            counts[d] = (k + ok, n + 1)
+        fit = shared_slope_fit({"x": [(d, k, n) for d, (k, n) in counts.items()]}, "x")
+        if fit:
+            alt[b] = fit[0]["x"][0]
+    if alt:
+        print("counting a run out of time after >= 90 % out as complete: B_c " + ", ".join(
+            f"Bo {b:g} {100 * v:.2f} cm" for b, v in sorted(alt.items())))
+    fig, ax = plt.subplots(figsize=(6.5, 4.2), dpi=120)
+    ax.errorbar(xs, ys, yerr=[lo_e, hi_e], fmt="o-", capsize=4,
+                label="circles: B_c, 50 % of a logistic fit, 95 % bootstrap interval")
+    if alt:
+        ax.plot(sorted(alt), [100 * alt[b] for b in sorted(alt)], "s--", color="C1",
+                label="the same, a run out of time after >= 90 % out counted complete")
+    ax.set_xlabel("Bond number Bo = F_c / (m g) per contact point")
+    ax.set_ylabel("critical orifice B_c (cm = diameters)")
+    ax.set_title("Cohesive circles in the 2D wedge hopper: B_c against the Bond number",
+                 fontsize=10)
+    ax.legend(fontsize=7, loc="upper left")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    out = os.path.join(charts, "cohesive_2d_bond.png")
     fig.savefig(out)
     print(f"wrote {out}", file=sys.stderr)
 
@@ -348,6 +474,7 @@ def main():
     shapes(a.results, a.charts)
     mix(a.results, a.charts)
     vibrator(a.results, a.charts)
+    bond(a.results, a.charts)
     scaling(a.results)
 
 
