@@ -195,3 +195,41 @@ TEST_CASE("an arch bridges the orifice from edge to edge; a sphere perched on it
             narrow.discharge.blocked_after + 0.01, x, [](int) { return true; }, [](int) {}) ==
         V::Blocked);
 }
+
+TEST_CASE(
+    "discharge clock: a particle held under a wall's end does not hold the clock; a "
+    "falling one does",
+    "[discharge]") {
+  // The tiny flat-bottomed hopper, 4 cm orifice: the rest of the spheres beside it, and one
+  // sphere (d = 1 cm) just below the orifice plane at the edge of the opening, as a cohesive
+  // particle stuck under the end of a wall. It jitters: 0.02 m/s up and down by turns (past
+  // the 5 % of sqrt(g d) = 0.016 m/s that counts as falling) about z = -4 mm, going nowhere.
+  // The flow has stopped: after blocked_after the verdict is Stopped. The same sphere falling
+  // at that speed (0.2 mm a 0.01 s update) is on its way out: the clock waits for it.
+  const Scene sc = loadScene(std::string(FACET_SOURCE_DIR) + "/tests/data/ensemble_hopper.toml",
+                             {"hopper.half_angle=90", "hopper.orifice=0.04"});
+  BuiltScene b;
+  buildScene(sc, b);
+  using V = DischargeCounter::Verdict;
+  auto last_verdict = [&](bool falling) {
+    std::vector<Vec3> x(b.model.bodies.size(), Vec3(0, 0, -1e4));
+    std::vector<Vec3> v(b.model.bodies.size(), Vec3::Zero());
+    for (size_t k = 0; k < b.particles.size(); ++k)
+      x[b.particles[k]] = Vec3(0.03 + 0.0005 * k, 0, 0.005 + 0.01 * k);
+    const int hung = b.particles[0];
+    DischargeCounter c(sc, b, 0, 0);
+    auto active = [](int) { return true; };
+    auto remove = [](int) {};
+    V verdict = V::Flowing;
+    const double dt = 0.01, vz = 0.02;
+    for (int n = 0; n * dt <= sc.discharge.blocked_after + 0.2; ++n) {
+      const double up = falling || n % 2 == 0 ? -1 : 1;
+      v[hung] = Vec3(0, 0, up * vz);
+      x[hung] = Vec3(-0.021, 0, falling ? -0.004 - vz * dt * n : -0.004 + (n % 2) * 1e-5);
+      verdict = c.update(n * dt, x, active, remove, &v);
+    }
+    return verdict;
+  };
+  CHECK(last_verdict(false) == V::Stopped);
+  CHECK(last_verdict(true) == V::Flowing);
+}

@@ -23,6 +23,7 @@ DischargeCounter::DischargeCounter(const Scene& scene, const BuiltScene& built, 
       crossed_(built.model.bodies.size(), -1.0),
       crossed_v_(built.model.bodies.size(),
                  Vec3::Constant(std::numeric_limits<double>::quiet_NaN())),
+      fall_z_(built.model.bodies.size(), 0.0),
       last_t_(now),
       passed_before_(discharged),
       passed_mass_before_(mass) {}
@@ -46,7 +47,10 @@ DischargeCounter::Verdict DischargeCounter::update(double t, const std::vector<V
                                                    const std::vector<Vec3>* v) {
   // A particle falling below the orifice is on its way out: the blockage clock waits for
   // it. One that hangs there (a cohesive particle stuck under an arch or to a wall's edge)
-  // is not: falling means moving down faster than 5 % of sqrt(g d), d its bounding diameter.
+  // is not: falling means moving down faster than 5 % of sqrt(g d), d its bounding diameter,
+  // and having dropped a quarter of d below the plane, or below where it last held the
+  // clock. A particle held in a cohesive contact jitters past that speed now and then
+  // without going anywhere; a falling one drops a quarter diameter in a few steps.
   bool in_transit = false;
   const double g = built_.model.options.gravity.norm();
   remaining_ = 0;
@@ -55,9 +59,10 @@ DischargeCounter::Verdict DischargeCounter::update(double t, const std::vector<V
     const double z = x[i].z();
     const double z0 = last_z_[i];
     last_z_[i] = z;
-    if (z >= 0)
-      crossed_[i] = -1;          // above the plane (again): a later crossing is the one that counts
-    else if (crossed_[i] < 0) {  // crossed going down since the last update (or first seen below)
+    if (z >= 0) {
+      crossed_[i] = -1;  // above the plane (again): a later crossing is the one that counts
+      fall_z_[i] = 0;
+    } else if (crossed_[i] < 0) {  // crossed going down since the last update (or first seen below)
       crossed_[i] = z0 >= 0 && t > last_t_ ? last_t_ + (t - last_t_) * z0 / (z0 - z) : t;
       if (v) crossed_v_[i] = (*v)[i];
     }
@@ -72,7 +77,10 @@ DischargeCounter::Verdict DischargeCounter::update(double t, const std::vector<V
     ++remaining_;
     if (z < 0) {
       const double d = 2 * built_.model.shapes[built_.model.bodies[i].shape].bounding_radius;
-      if (!v || (*v)[i].z() < -0.05 * std::sqrt(g * d)) in_transit = true;
+      if ((!v || (*v)[i].z() < -0.05 * std::sqrt(g * d)) && z < fall_z_[i] - 0.25 * d) {
+        in_transit = true;
+        fall_z_[i] = z;
+      }
     }
   }
   if (in_transit) last_out_ = t;

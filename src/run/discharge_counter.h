@@ -69,6 +69,7 @@ class DischargeCounter {
   std::vector<double> last_z_;   // per body: z at the last update (m), NaN before
   std::vector<double> crossed_;  // per body: time of the last downward crossing, -1 if above
   std::vector<Vec3> crossed_v_;  // per body: velocity just after it (m/s), NaN if not kept
+  std::vector<double> fall_z_;   // per body below the plane: z where it last held the clock (m)
   double last_t_ = 0;            // time of the last update (s)
   int passed_before_;            // removed before this counter started (a restart)
   double passed_mass_before_;    // (kg)
