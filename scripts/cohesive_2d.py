@@ -385,35 +385,9 @@ def bond(results, charts):
             ys.append(p50)
             lo_e.append(p50 - lo if not math.isnan(lo) else 0)
             hi_e.append(hi - p50 if not math.isnan(hi) else 0)
-    # The same runs with a run that reached the time limit after 90 % or more had left (a few
-    # particles held on a wall or at the orifice's edge, trickling) counted as complete.
-    alt = {}
-    for b in sorted(table):
-        prefix = "circles_orifice_" if b == 1.0 else \
-            re.sub(r"[^A-Za-z0-9]+", "_", table[b][0]["setting"]).strip("_") + "_orifice_"
-        counts = {}
-        for name in sorted(os.listdir(os.path.join(results, "cohesive_2d_runs"))):
-            if not name.startswith(prefix):
-                continue
-            with open(os.path.join(results, "cohesive_2d_runs", name, "summary.json")) as f:
-                sm = json.load(f)
-            d = round(float(name[len(prefix):].rsplit("_seed", 1)[0].replace("_", ".")), 4)
-            ok = sm["status"] in ("complete", "stopped") or (
-                sm["status"] == "time limit" and sm["fraction_discharged"] >= 0.9)
-            k, n = counts.get(d, (0, 0))
-            counts[d] = (k + ok, n + 1)
-        fit = shared_slope_fit({"x": [(d, k, n) for d, (k, n) in counts.items()]}, "x")
-        if fit:
-            alt[b] = fit[0]["x"][0]
-    if alt:
-        print("counting a run out of time after >= 90 % out as complete: B_c " + ", ".join(
-            f"Bo {b:g} {100 * v:.2f} cm" for b, v in sorted(alt.items())))
     fig, ax = plt.subplots(figsize=(6.5, 4.2), dpi=120)
     ax.errorbar(xs, ys, yerr=[lo_e, hi_e], fmt="o-", capsize=4,
                 label="circles: B_c, 50 % of a logistic fit, 95 % bootstrap interval")
-    if alt:
-        ax.plot(sorted(alt), [100 * alt[b] for b in sorted(alt)], "s--", color="C1",
-                label="the same, a run out of time after >= 90 % out counted complete")
     ax.set_xlabel("Bond number Bo = F_c / (m g) per contact point")
     ax.set_ylabel("critical orifice B_c (cm = diameters)")
     ax.set_title("Cohesive circles in the 2D wedge hopper: B_c against the Bond number",
