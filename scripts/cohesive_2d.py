@@ -65,6 +65,11 @@ def corners(label):
             "octagons": 8, "circles": math.inf}.get(m.group(1) if m else "", math.nan)
 
 
+def bc_cm(f):
+    """A fit row's B_c (the logistic 50 % orifice) and its bootstrap interval, in cm."""
+    return tuple(100 * num(f.get(k)) for k in ("p50_orifice_m", "p50_ci_low_m", "p50_ci_high_m"))
+
+
 def shapes(results, charts):
     rows = read_csv(os.path.join(results, "cohesive_2d_critical.csv"))
     fits = read_csv(os.path.join(results, "cohesive_2d_critical_fit.csv"))
@@ -91,8 +96,7 @@ def shapes(results, charts):
         mine = {r["orifice_m"]: r for r in rows if r["setting"] == f["setting"]}
         cells = [f"{mine[o]['complete']}/{mine[o]['runs']}" if o in mine else "-"
                  for o in orifices]
-        p50, lo, hi = (100 * num(f.get(k)) for k in ("p50_orifice_m", "p50_ci_low_m",
-                                                    "p50_ci_high_m"))
+        p50, lo, hi = bc_cm(f)
         bc = f"{p50:.2f} [{lo:.1f}, {hi:.1f}]" if not math.isnan(p50) else "-"
         print(f"| {f['setting']} | " + " | ".join(cells) +
               f" | {100 * num(f['B0_m']):g} | {100 * num(f['B100_m']):g} | {bc} |")
@@ -101,8 +105,7 @@ def shapes(results, charts):
     for f in fits:
         n = corners(f["setting"])
         x = 10 if math.isinf(n) else n
-        p50, lo, hi = (100 * num(f.get(k)) for k in ("p50_orifice_m", "p50_ci_low_m",
-                                                    "p50_ci_high_m"))
+        p50, lo, hi = bc_cm(f)
         xs.append(x)
         ys.append(p50)
         lo_e.append(p50 - lo if not math.isnan(lo) else 0)
@@ -125,7 +128,6 @@ def shapes(results, charts):
     out = os.path.join(charts, "cohesive_2d_shapes.png")
     fig.savefig(out)
     print(f"wrote {out}", file=sys.stderr)
-    return rows
 
 
 def mix(results, charts):
@@ -243,8 +245,7 @@ def own_bc(f, lo_cm, hi_cm):
     run shown as bounds."""
     if not num(f.get("logistic_b_per_m")) > 0:
         return "-"
-    p50, lo, hi = (100 * num(f.get(k)) for k in ("p50_orifice_m", "p50_ci_low_m",
-                                                "p50_ci_high_m"))
+    p50, lo, hi = bc_cm(f)
     if math.isnan(p50) or not lo_cm - 1 <= p50 <= hi_cm + 1:
         return "-"
     low = f"{lo:.1f}" if lo >= lo_cm - 1 else f"< {lo_cm - 1:g}"
@@ -366,8 +367,7 @@ def bond(results, charts):
         mine = {r["orifice_m"]: r for r in rs}
         cells = [f"{mine[o]['complete']}/{mine[o]['runs']}" if o in mine else "-"
                  for o in orifices]
-        p50, lo, hi = (100 * num(f.get(k)) for k in ("p50_orifice_m", "p50_ci_low_m",
-                                                    "p50_ci_high_m"))
+        p50, lo, hi = bc_cm(f)
         bc = f"{p50:.2f} [{lo:.1f}, {hi:.1f}]" if not math.isnan(p50) else "-"
         # B0 and B100 as study.py has them, over the rows merged here (Bo 1 has two files):
         # the largest orifice with no complete run; the smallest from which on all were.
