@@ -169,9 +169,11 @@ def replicas(rows, fits, out):
             pooled_dof += len(v) - 1
     for ang, fi in fits.items():
         if pooled_dof and any(a == ang for a, _ in reps):
-            print(f"half-angle {ang:g}: fit rms residual {math.sqrt(fi['sse'] / fi['n_points']):.2f}"
-                  f" kg/s per m over {fi['n_points']} runs; the seeds' pooled sd at D/d >= "
-                  f"{MIN_RATIO}: {math.sqrt(pooled_ss / pooled_dof):.2f} ({pooled_dof} dof)")
+            rms = math.sqrt(fi["sse"] / fi["n_points"])
+            sd = math.sqrt(pooled_ss / pooled_dof)
+            print(f"half-angle {ang:g}: fit rms residual {rms:.2f} kg/s per m over "
+                  f"{fi['n_points']} runs; the seeds' pooled sd at D/d >= {MIN_RATIO}: "
+                  f"{sd:.2f} ({pooled_dof} dof)")
 
 
 def thickness(runs_dir, out):

@@ -179,7 +179,8 @@ def mix(results, charts):
 def shared_slope_fit(groups, ref):
     """Logistic curves with one slope for every group and a shift each: logit p = a_g + b D,
     by maximum likelihood over the binomial counts (damped Newton, a weak ridge on b).
-    `groups` maps a label to [(D in m, complete, runs)]. Returns {label: (B_c, shift from `ref`, its 95 % half-width)}
+    `groups` maps a label to [(D in m, complete, runs)]. Returns {label: (B_c, shift from
+    `ref`, its 95 % half-width)}
     (B_c = -a_g / b, the 50 % orifice; the half-width from the inverse of the information
     matrix by the delta method) and the slope b (1/m), or None where it does not converge."""
     labels = sorted(lab for lab, g in groups.items()
