@@ -13,11 +13,13 @@ results that scripts/study.py wrote for scenes/studies/cohesive_2d_*.toml:
 - cohesive_2d_mix.csv / _fit.csv (cohesive_2d_mix.toml), if present: B_c against the share
   of circles in a pentagon-circle mix, with a straight line fitted through the points (is
   it linear?). Chart cohesive_2d_mix.png.
-- cohesive_2d_vibrator.csv / _fit.csv (cohesive_2d_vibrator.toml): the complete discharges
-  through 4 to 7 cm with the vibrator at each height and amplitude and in the still hopper
-  (the shape study's pentagons); B_c per setting from its own logistic fit and from curves
-  with one slope shared by every setting, whose shifts from the still hopper (with 95 %
-  intervals) say whether and where a vibrator lowers B_c. Chart cohesive_2d_vibrator.png.
+- cohesive_2d_vibrator.csv (cohesive_2d_vibrator.toml), with the further seeds of
+  cohesive_2d_vibrator_seeds.csv added to its counts: the complete discharges through 4 to 6
+  cm with the vibrator at each height, amplitude and frequency and in the still hopper (the
+  shape study's pentagons, with its 7 and 8 cm runs); B_c per setting from its own logistic
+  fit and from curves with one slope shared by every setting, whose shifts from the still
+  hopper (with 95 % intervals, delta method) say whether and where a vibrator lowers B_c.
+  Chart cohesive_2d_vibrator.png (against the height at 20 Hz; against the frequency).
 - cohesive_2d_bond.csv / _fit.csv (cohesive_2d_bond.toml), if present: the circles' B_c
   against the Bond number (0, 0.5, 2 and 4, with the scene's 1 from the circle runs above).
   Chart cohesive_2d_bond.png.
@@ -180,9 +182,9 @@ def shared_slope_fit(groups, ref):
     """Logistic curves with one slope for every group and a shift each: logit p = a_g + b D,
     by maximum likelihood over the binomial counts (damped Newton, a weak ridge on b).
     `groups` maps a label to [(D in m, complete, runs)]. Returns {label: (B_c, shift from
-    `ref`, its 95 % half-width)}
-    (B_c = -a_g / b, the 50 % orifice; the half-width from the inverse of the information
-    matrix by the delta method) and the slope b (1/m), or None where it does not converge."""
+    `ref`, its 95 % half-width, B_c's 95 % half-width)} (B_c = -a_g / b, the 50 % orifice; the
+    half-widths from the inverse of the information matrix by the delta method) and the slope
+    b (1/m), or None where it does not converge. With one group it is that group's own fit."""
     labels = sorted(lab for lab, g in groups.items()
                     if 0 < sum(k for _, k, _ in g) < sum(n for _, _, n in g))
     if ref not in labels:
@@ -227,110 +229,162 @@ def shared_slope_fit(groups, ref):
     if not b > 0 or np.max(np.abs(theta[:m])) > 50:
         return None
     r = labels.index(ref)
+
+    def half(g):  # 95 % half-width (m) of a quantity in cm with gradient g
+        return 1.96 * math.sqrt(max(float(g @ cov @ g), 0.0)) / 100
+
     out = {}
     for i, lab in enumerate(labels):
         bc = x0 + (-theta[i] / b) / 100
+        grad_bc = np.zeros(m + 1)  # B_c = x0 - a_i / b, in cm
+        grad_bc[i] = -1 / b
+        grad_bc[m] = theta[i] / b ** 2
         grad_shift = np.zeros(m + 1)  # shift = -(a_i - a_r) / b, in cm
         grad_shift[i] -= 1 / b
         grad_shift[r] += 1 / b
         grad_shift[m] = (theta[i] - theta[r]) / b ** 2
         shift = -(theta[i] - theta[r]) / b / 100
-        half = 1.96 * math.sqrt(max(float(grad_shift @ cov @ grad_shift), 0.0)) / 100
-        out[lab] = (bc, shift, half)
+        out[lab] = (bc, shift, half(grad_shift), half(grad_bc))
     return out, b
-
-
-def own_bc(f, lo_cm, hi_cm):
-    """A setting's own logistic B_c with its bootstrap interval (cm), as text; '-' where the
-    counts do not rise with the orifice (no positive slope), interval ends past the orifices
-    run shown as bounds."""
-    if not num(f.get("logistic_b_per_m")) > 0:
-        return "-"
-    p50, lo, hi = bc_cm(f)
-    if math.isnan(p50) or not lo_cm - 1 <= p50 <= hi_cm + 1:
-        return "-"
-    low = f"{lo:.1f}" if lo >= lo_cm - 1 else f"< {lo_cm - 1:g}"
-    high = f"{hi:.1f}" if hi <= hi_cm + 1 else f"> {hi_cm + 1:g}"
-    return f"{p50:.2f} [{low}, {high}]"
 
 
 def vibrator(results, charts):
     rows = read_csv(os.path.join(results, "cohesive_2d_vibrator.csv"))
-    fits = read_csv(os.path.join(results, "cohesive_2d_vibrator_fit.csv")) or []
     if not rows:
         print("no cohesive_2d_vibrator.csv yet", file=sys.stderr)
         return
     still = "pentagons"  # the still hopper: the shape study's pentagons, the same runs
-    # Its 7 and 8 cm runs (all complete) from the shape study, so that its curve is anchored.
+    # Its 7 and 8 cm runs (all complete) from the shape study, so that its curve is anchored;
+    # the further seeds at 5 and 6 cm (cohesive_2d_vibrator_seeds.toml) added to the counts.
     have = {r["orifice_m"] for r in rows if r["setting"] == still}
     rows = rows + [r for r in read_csv(os.path.join(results, "cohesive_2d_critical.csv")) or []
                    if r["setting"] == still and r["orifice_m"] not in have]
-    groups = {}
+    rows = rows + (read_csv(os.path.join(results, "cohesive_2d_vibrator_seeds.csv")) or [])
+    counts = {}  # setting -> orifice (m) -> [complete, runs]
     for r in rows:
-        groups.setdefault(r["setting"], []).append((num(r["orifice_m"]), int(r["complete"]),
-                                                    int(r["runs"])))
+        c = counts.setdefault(r["setting"], {}).setdefault(num(r["orifice_m"]), [0, 0])
+        c[0] += int(r["complete"])
+        c[1] += int(r["runs"])
+    groups = {lab: [(d, k, n) for d, (k, n) in sorted(c.items())] for lab, c in counts.items()}
     shared = shared_slope_fit(groups, still)
-    fit_of = {f["setting"]: f for f in fits}
-    for f in read_csv(os.path.join(results, "cohesive_2d_critical_fit.csv")) or []:
-        if f["setting"] == still:  # its own fit over 4-8 cm, the shape study's
-            fit_of[still] = f
-    orifices = sorted({num(r["orifice_m"]) for r in rows})
-    w = 2 * math.pi * 20
+    if not shared:
+        print("the shared-slope fit did not converge", file=sys.stderr)
+        return
+    orifices = sorted({d for c in counts.values() for d in c})
 
-    def describe(label):
-        m = re.match(r"A ([\d.]+) mm, h ([\d.]+) cm", label)
-        return (float(m.group(1)), float(m.group(2))) if m else None
+    def describe(label):  # (A in mm, h in cm, f in Hz) of a vibrator, None for the still one
+        m = re.match(r"A ([\d.]+) mm, h ([\d.]+) cm(?:, ([\d.]+) Hz)?$", label)
+        return (float(m.group(1)), float(m.group(2)), float(m.group(3) or 20)) if m else None
 
-    order = sorted(groups, key=lambda lab: (describe(lab) or (0, 0)))
-    print("\n| vibrator (20 Hz) | " + " | ".join(f"{100 * o:g} cm" for o in orifices) +
+    def peak_g(a_mm, f_hz):  # the vibrator's peak acceleration A (2 pi f)^2 in g
+        return a_mm * 1e-3 * (2 * math.pi * f_hz) ** 2 / G
+
+    def rank(label):  # the still hopper, then 20 Hz by amplitude and height, then the rest
+        d = describe(label)
+        return (0,) if d is None else (1, d[2] != 20, d[0], d[1], d[2])
+
+    order = sorted(groups, key=rank)
+    print("\n| vibrator | " + " | ".join(f"{100 * o:g} cm" for o in orifices) +
           " | B_c (own fit) [95 %] | B_c (shared slope) | shift from still [95 %] |")
     print("|---|" + "---|" * (len(orifices) + 3))
     for lab in order:
-        mine = {d: (k, n) for d, k, n in groups[lab]}
+        mine = counts[lab]
         cells = [f"{mine[o][0]}/{mine[o][1]}" if o in mine else "-" for o in orifices]
-        own = own_bc(fit_of.get(lab, {}), 100 * orifices[0], 100 * orifices[-1])
-        if shared and lab in shared[0]:
-            bc, shift, half = shared[0][lab]
+        own = shared_slope_fit({lab: groups[lab]}, lab)  # "-" where it does not rise
+        own = own and own[0][lab]
+        own = f"{100 * own[0]:.2f} +- {100 * own[3]:.2f}" if own and \
+            orifices[0] - 0.01 <= own[0] <= orifices[-1] + 0.01 else "-"
+        if lab in shared[0]:
+            bc, shift, half, _ = shared[0][lab]
             sh = (f"{100 * bc:.2f}", "reference" if lab == still else
                   f"{100 * shift:+.2f} [{100 * (shift - half):+.2f}, {100 * (shift + half):+.2f}]")
         else:
             sh = ("-", "-")
         d = describe(lab)
-        name = "still" if lab == still else f"A {d[0]:g} mm ({d[0] * 1e-3 * w * w / G:.1f} g), " \
-            f"h {d[1]:g} cm"
+        name = "still" if lab == still else \
+            f"A {d[0]:g} mm, f {d[2]:g} Hz ({peak_g(d[0], d[2]):.1f} g), h {d[1]:g} cm"
         print(f"| {name} | " + " | ".join(cells) + f" | {own} | {sh[0]} | {sh[1]} |")
-    if shared:
-        print(f"shared slope: {shared[1]:.2f} per cm of orifice (logit)")
-    else:
-        print("the shared-slope fit did not converge", file=sys.stderr)
-        return
-    fig, ax = plt.subplots(figsize=(6.5, 4.2), dpi=120)
+    print(f"shared slope: {shared[1]:.2f} per cm of orifice (logit)")
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.5, 4.2), dpi=120,
+                                 gridspec_kw={"width_ratios": [2, 1]}, sharey=True)
     bc_still = shared[0][still][0]
-    by_a = {}
+    by_a, by_f = {}, {}
     for lab in order:
         d = describe(lab)
         if d and lab in shared[0]:
-            by_a.setdefault(d[0], []).append((d[1], shared[0][lab]))
+            if d[2] == 20:
+                by_a.setdefault(d[0], []).append((d[1], shared[0][lab]))
+            if d[0] == 2 and d[1] == 8:
+                by_f[d[2]] = shared[0][lab]
     for k, (amp, pts) in enumerate(sorted(by_a.items())):
         h = [x + 0.3 * (k - 0.5) for x, _ in pts]
         y = [100 * (bc_still + v[1]) for _, v in pts]
         e = [100 * v[2] for _, v in pts]
         ax.errorbar(h, y, yerr=e, fmt="o-", capsize=3,
-                    label=f"A = {amp:g} mm (peak {amp * 1e-3 * w * w / G:.1f} g)")
-    ax.axhline(100 * bc_still, color="grey", lw=1,
-               label=f"still hopper: B_c = {100 * bc_still:.2f} cm")
-    ax.set_xlabel("height of the vibrator's middle above the orifice (cm)")
+                    label=f"A = {amp:g} mm (peak {peak_g(amp, 20):.1f} g)")
+    fs = sorted(by_f)
+    bx.errorbar(fs, [100 * (bc_still + by_f[f][1]) for f in fs],
+                yerr=[100 * by_f[f][2] for f in fs], fmt="s-", color="C1", capsize=3,
+                label="A = 2 mm, h = 8 cm")
+    for a in (ax, bx):
+        a.axhline(100 * bc_still, color="grey", lw=1,
+                  label=f"still hopper: B_c = {100 * bc_still:.2f} cm")
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
+    ax.set_xlabel("height of the vibrator's middle above the orifice (cm); f = 20 Hz")
     ax.set_ylabel("effective B_c: 50 % orifice (cm)")
-    ax.set_title("Pentagons (Bo = 1), 20 Hz vibrator on one wall: the critical orifice",
-                 fontsize=10)
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
+    bx.set_xscale("log", base=2)
+    bx.set_xticks(fs, [f"{f:g}\n({peak_g(2, f):.1f} g)" for f in fs])
+    bx.set_xlabel("vibrator frequency (Hz), peak acceleration")
+    fig.suptitle("Pentagons (Bo = 1), a vibrator on one wall: the critical orifice", fontsize=10)
     fig.text(0.01, 0.01, "logistic curves with one shared slope, a shift per setting; bars: "
              "95 % interval of the shift from the still hopper", fontsize=7)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     out = os.path.join(charts, "cohesive_2d_vibrator.png")
     fig.savefig(out)
     print(f"wrote {out}", file=sys.stderr)
+
+
+def paired(results):
+    """Settings whose runs share their packings (the vibrator starts at the gate's opening, so
+    the fill and settle of one seed and orifice are the same bits at one vibrator height):
+    per pair of settings, how often both complete, both block, or only one completes, from
+    the archived runs, with a two-sided sign test over the discordant packings."""
+    runs = os.path.join(results, "cohesive_2d_runs")
+    if not os.path.isdir(runs):
+        return
+
+    def outcomes(label):  # (orifice slug, seed) -> complete (the flow ended or emptied)
+        out = {}
+        stem = re.sub(r"[^A-Za-z0-9]+", "_", label).strip("_") + "_orifice_"
+        for name in os.listdir(runs):
+            m = re.fullmatch(re.escape(stem) + r"(0_\d+)_seed(\d+)", name)
+            if not m:
+                continue
+            with open(os.path.join(runs, name, "summary.json")) as f:
+                st = json.load(f)["status"]
+            if st in ("complete", "stopped", "blocked"):
+                out[m.groups()] = st != "blocked"
+        return out
+
+    pairs = [(f"A 2 mm, h {h} cm", f"A 1 mm, h {h} cm") for h in ("1.5", "4", "8", "15")]
+    pairs += [("A 2 mm, h 8 cm, 10 Hz", "A 2 mm, h 8 cm"), ("A 2 mm, h 8 cm, 40 Hz",
+                                                           "A 2 mm, h 8 cm")]
+    print("\n| on the same packings | packings | both complete | both blocked | only the "
+          "first completes | only the second completes | sign test p |")
+    print("|---|---|---|---|---|---|---|")
+    for a, b in pairs:
+        oa, ob = outcomes(a), outcomes(b)
+        both = sorted(set(oa) & set(ob))
+        if not both:
+            continue
+        n11 = sum(oa[k] and ob[k] for k in both)
+        n00 = sum(not oa[k] and not ob[k] for k in both)
+        n10 = sum(oa[k] and not ob[k] for k in both)
+        n01 = sum(ob[k] and not oa[k] for k in both)
+        n = n10 + n01
+        p = min(1.0, 2 * sum(math.comb(n, k) for k in range(min(n10, n01) + 1)) / 2 ** n)
+        print(f"| {a} against {b} | {len(both)} | {n11} | {n00} | {n10} | {n01} | {p:.2f} |")
 
 
 def bond(results, charts):
@@ -449,6 +503,7 @@ def main():
     shapes(a.results, a.charts)
     mix(a.results, a.charts)
     vibrator(a.results, a.charts)
+    paired(a.results)
     bond(a.results, a.charts)
     scaling(a.results)
 
