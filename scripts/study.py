@@ -229,6 +229,9 @@ def restore_run(out, record):
         with open(os.path.join(src, "run.json")) as f:
             if json.load(f) != portable(record):
                 return False
+        with open(os.path.join(src, "summary.json")) as f:
+            if json.load(f).get("status") == "interrupted":  # archived before that was refused
+                return False
     except (OSError, ValueError):
         return False
     os.makedirs(out, exist_ok=True)
@@ -298,9 +301,12 @@ def run_one(facet, scene, out, sets, seed, start=None):
     with open(os.path.join(out, "run.json.partial"), "w") as f:
         json.dump(record, f)
     os.replace(os.path.join(out, "run.json.partial"), os.path.join(out, "run.json"))
-    if ARCHIVE:
+    run = read_run(out)
+    # A run stopped by a signal (its summary says interrupted) is done again on a rerun, here
+    # or on another checkout: it is not archived.
+    if ARCHIVE and run.get("status") != "interrupted":
         archive_run(out, record)
-    return read_run(out)
+    return run
 
 
 def read_run(out):

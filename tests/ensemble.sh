@@ -3,7 +3,7 @@
 # (tests/data/ensemble_spec.toml) run on this machine two at a time, under `mpirun -np 2`,
 # and as two shards must give the same merged results; the physics must hold (no sphere
 # passes an orifice shorter than itself, all pass one of five diameters); a rerun skips
-# what is done and redoes an interrupted run.
+# what is done and redoes an interrupted run, which the archive does not keep.
 # Usage: tests/ensemble.sh FACET SOURCE_DIR SCRATCH_DIR
 set -euo pipefail
 facet=$1 src=$2 scratch=$3/ensemble
@@ -99,4 +99,40 @@ for t in critical_orifice critical_orifice_fit packing_and_flow discharge_curves
   diff <(strip "$scratch/arch1/$t.csv") <(strip "$scratch/mpi/$t.csv") >/dev/null || fail "$t.csv: the archived study differs from the local run"
 done
 
-echo "ensemble.sh: local, mpirun -np 2 and 2 shards agree on 18 runs; physics, resume and the archive hold"
+# A run stopped by a signal (its summary says interrupted) is not archived, and is made again
+# on another checkout; nor is one that an archive holds from before that rule. Here facet
+# reports every seed-2 run interrupted.
+cat > "$scratch/interrupted_facet" <<EOF
+#!$py
+import json, subprocess, sys
+rc = subprocess.call(["$facet"] + sys.argv[1:])
+out = sys.argv[sys.argv.index("--out") + 1] if "--out" in sys.argv else ""
+if out.endswith("seed2"):
+    j = json.load(open(out + "/summary.json"))
+    j["status"] = "interrupted"
+    json.dump(j, open(out + "/summary.json", "w"))
+sys.exit(rc)
+EOF
+chmod +x "$scratch/interrupted_facet"
+mkdir -p "$scratch/checkout3"
+cp "$scratch/checkout2/spec.toml" "$scratch/checkout2/ensemble_hopper.toml" "$scratch/checkout3/"
+$py "$src/scripts/study.py" "$scratch/checkout3/spec.toml" --facet "$scratch/interrupted_facet" \
+  --out "$scratch/arch3" --jobs 2 >/dev/null 2>&1 || true
+n2=$(ls -d "$scratch"/arch3/runs/*seed2 | wc -l)
+[ "$n2" -gt 0 ] && [ "$(ls "$scratch/checkout3/archive" | wc -l)" = $((18 - n2)) ] \
+  || fail "interrupted runs were archived ($(ls "$scratch/checkout3/archive" | wc -l) of 18, $n2 interrupted)"
+$py "$src/scripts/study.py" "$scratch/checkout3/spec.toml" --facet "$facet" --out "$scratch/arch4" \
+  >/dev/null 2>"$scratch/arch4.log" || fail "the study after interrupted runs"
+[ "$(grep -c "done before" "$scratch/arch4.log")" = $((18 - n2)) ] || fail "interrupted runs not made again"
+one=$(ls -d "$scratch"/checkout3/archive/*seed1 | head -1)/summary.json
+$py - "$one" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1])); j["status"] = "interrupted"; json.dump(j, open(sys.argv[1], "w"))
+PY
+$py "$src/scripts/study.py" "$scratch/checkout3/spec.toml" --facet "$facet" --out "$scratch/arch5" \
+  >/dev/null 2>"$scratch/arch5.log" || fail "the study with an archived interrupted run"
+[ "$(grep -c "done before" "$scratch/arch5.log")" = 17 ] || fail "an archived interrupted run counted as done"
+diff <(strip "$scratch/arch5/critical_orifice.csv") <(strip "$scratch/mpi/critical_orifice.csv") >/dev/null \
+  || fail "critical_orifice.csv: the study after interrupted runs differs from the local run"
+
+echo "ensemble.sh: local, mpirun -np 2 and 2 shards agree on 18 runs; physics, resume, the archive and interrupted runs hold"
