@@ -285,7 +285,7 @@ def vibrator(results, charts):
 
     order = sorted(groups, key=rank)
     print("\n| vibrator | " + " | ".join(f"{100 * o:g} cm" for o in orifices) +
-          " | B_c (own fit) [95 %] | B_c (shared slope) | shift from still [95 %] |")
+          " | B_c (own fit) +- 95 % | B_c (shared slope) | shift from still [95 %] |")
     print("|---|" + "---|" * (len(orifices) + 3))
     for lab in order:
         mine = counts[lab]
