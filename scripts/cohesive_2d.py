@@ -42,6 +42,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import study  # noqa: E402  (scripts/study.py, beside this file: slug, its run names)
+
 D = 0.01  # the particles' circumdiameter in the full-size scene (m)
 RHO = 2500.0  # kg/m^3
 G = 9.81  # m/s^2
@@ -356,7 +359,7 @@ def paired(results):
 
     def outcomes(label):  # (orifice slug, seed) -> complete (the flow ended or emptied)
         out = {}
-        stem = re.sub(r"[^A-Za-z0-9]+", "_", label).strip("_") + "_orifice_"
+        stem = study.slug(label) + "_orifice_"
         for name in os.listdir(runs):
             m = re.fullmatch(re.escape(stem) + r"(0_\d+)_seed(\d+)", name)
             if not m:
