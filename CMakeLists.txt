@@ -117,6 +117,7 @@ add_library(facet_scene STATIC
   src/run/packing.cpp
   src/run/describe.cpp
   src/run/summary.cpp
+  src/run/checkpoint.cpp
   src/run/runner.cpp
 )
 target_link_libraries(facet_scene PUBLIC facet_core PRIVATE PkgConfig::ASSIMP PkgConfig::TOMLPP)

@@ -271,26 +271,50 @@ def done_before(out, record):
     return bool(ARCHIVE) and not FRESH and restore_run(out, record)
 
 
+def resumable(out, record):
+    """The CPU time (s) that the checkpoint in `out` carries, if it is of this run; else None."""
+    if FRESH:
+        return None
+    try:
+        with open(os.path.join(out, "started.json")) as f:
+            if json.load(f) != record:
+                return None
+        with open(os.path.join(out, "checkpoint", "progress.json")) as f:
+            return float(json.load(f)["cpu_time_s"])
+    except (OSError, ValueError, KeyError):
+        return None
+
+
 def run_one(facet, scene, out, sets, seed, start=None):
     record = run_record(scene, sets, seed, start)
     if done_before(out, record):
         return read_run(out)
-    # --replace: a run that did not finish before (no summary) starts again from nothing.
+    # A run that did not finish before starts again from nothing (--replace), or, stopped
+    # after writing a checkpoint (facet writes one every [output] checkpoint_interval of wall
+    # time and when it is stopped by a signal), goes on from it (--resume): a run longer than
+    # a session is made in pieces, the same bits as in one. Its CPU time is that of the
+    # pieces up to the checkpoint (the checkpoint says) and of the last piece: what the run
+    # costs, not the work lost after a checkpoint to a kill.
     # The run as the Python module describes it (facet.Run(scene, set, seed, threads,
     # start_from)), with no snapshots, ParaView files or frames.
-    cmd = [facet, "run", scene, "--quiet", "--replace", "--out", out,
-           "--set", "output.snapshot_interval=0", "--set", "output.vtk=false",
+    prior = resumable(out, record)
+    cmd = [facet, "run", scene, "--quiet", "--resume" if prior is not None else "--replace",
+           "--out", out, "--set", "output.snapshot_interval=0", "--set", "output.vtk=false",
            "--set", "render.fps=0"]
     if start:
         cmd += ["--from", start]
     for s in vocabulary.overrides(sets, seed=seed, threads=RUN_THREADS):
         cmd += ["--set", s]
     os.makedirs(out, exist_ok=True)
-    with open(os.path.join(out, "stderr.txt"), "w") as err:
+    # What the run is, for a later piece to check before it resumes (facet checks too).
+    with open(os.path.join(out, "started.json.partial"), "w") as f:
+        json.dump(record, f)
+    os.replace(os.path.join(out, "started.json.partial"), os.path.join(out, "started.json"))
+    with open(os.path.join(out, "stderr.txt"), "a" if prior is not None else "w") as err:
         p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
         # The run's own CPU time: a cost that other work on the machine does not inflate.
         _, _, usage = os.wait4(p.pid, 0)
-    cpu = usage.ru_utime + usage.ru_stime
+    cpu = usage.ru_utime + usage.ru_stime + (prior or 0.0)
     if not os.path.exists(os.path.join(out, "summary.json")):
         with open(os.path.join(out, "stderr.txt")) as f:
             lines = f.read().strip().splitlines()
@@ -722,6 +746,8 @@ class Progress:
             sec = statistics.fmean(self.cpu) * left / self.workers
             eta = f", about {sec / 60:.0f} min left" if sec >= 90 else f", about {sec:.0f} s left"
         how = "done before" if reused else f"{r.get('cpu_time_s') or 0:.1f} s CPU"
+        if not reused and (r.get("pieces") or 1) > 1:
+            how += f" in {r['pieces']} pieces, resumed from checkpoints"
         print(f"  {self.prefix}[{self.done}/{self.total}] {key[0]}, seed {key[1]}: "
               f"{r.get('status')} ({how}); {running} running, {left - running} waiting{eta}",
               file=sys.stderr, flush=True)

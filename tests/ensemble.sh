@@ -3,7 +3,8 @@
 # (tests/data/ensemble_spec.toml) run on this machine two at a time, under `mpirun -np 2`,
 # and as two shards must give the same merged results; the physics must hold (no sphere
 # passes an orifice shorter than itself, all pass one of five diameters); a rerun skips
-# what is done and redoes an interrupted run, which the archive does not keep.
+# what is done and redoes an interrupted run, which the archive does not keep; a run killed
+# after it wrote a checkpoint goes on from it.
 # Usage: tests/ensemble.sh FACET SOURCE_DIR SCRATCH_DIR
 set -euo pipefail
 facet=$1 src=$2 scratch=$3/ensemble
@@ -135,4 +136,42 @@ $py "$src/scripts/study.py" "$scratch/checkout3/spec.toml" --facet "$facet" --ou
 diff <(strip "$scratch/arch5/critical_orifice.csv") <(strip "$scratch/mpi/critical_orifice.csv") >/dev/null \
   || fail "critical_orifice.csv: the study after interrupted runs differs from the local run"
 
-echo "ensemble.sh: local, mpirun -np 2 and 2 shards agree on 18 runs; physics, resume, the archive and interrupted runs hold"
+# A run killed (SIGKILL, as at a session's end) after it wrote a checkpoint goes on from it
+# on the next call, and ends the same as the run made in one piece. Here facet writes a
+# checkpoint every 0.05 s of wall time and is killed as soon as one is there; a third of
+# the grid (--shard 0/3).
+cat > "$scratch/killed_facet" <<EOF
+#!$py
+import os, signal, subprocess, sys, time
+args = sys.argv[1:]
+ck = os.path.join(args[args.index("--out") + 1], "checkpoint", "progress.json")
+p = subprocess.Popen(["$facet"] + args + ["--set", "output.checkpoint_interval=0.05"])
+while p.poll() is None:
+    if os.path.exists(ck):
+        p.send_signal(signal.SIGKILL)
+        sys.exit(p.wait())
+    time.sleep(0.002)
+sys.exit(p.returncode)
+EOF
+chmod +x "$scratch/killed_facet"
+$py "$src/scripts/study.py" "$src/tests/data/ensemble_spec.toml" --facet "$scratch/killed_facet" \
+  --out "$scratch/killed" --shard 0/3 >/dev/null 2>&1 || true
+$study --out "$scratch/killed" --shard 0/3 >/dev/null 2>"$scratch/killed.log" || fail "resuming the killed runs"
+$py - "$scratch/killed/runs" "$scratch/local/runs" <<'PY' || fail "resumed runs differ from the local run"
+import json, os, sys
+resumed = 0
+names = sorted(os.listdir(sys.argv[1]))
+assert len(names) == 6, names
+for name in names:
+    a = json.load(open(os.path.join(sys.argv[1], name, "summary.json")))
+    b = json.load(open(os.path.join(sys.argv[2], name, "summary.json")))
+    resumed += a["pieces"] == 2
+    for k in ("status", "message", "steps", "simulated_time_s", "flow_rate_kg_per_s",
+              "flow_rate_past_orifice_kg_per_s", "packing_height_m", "particles_discharged"):
+        assert k in b and a.get(k) == b.get(k), (name, k, a.get(k), b.get(k))
+    assert not os.path.exists(os.path.join(sys.argv[1], name, "checkpoint")), name
+assert resumed > 0, "no run was killed after a checkpoint"
+print(f"{resumed} of {len(names)} runs resumed from a checkpoint, each the same as in one piece")
+PY
+
+echo "ensemble.sh: local, mpirun -np 2 and 2 shards agree on 18 runs; physics, resume, the archive, interrupted runs and runs resumed from checkpoints hold"

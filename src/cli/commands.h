@@ -11,7 +11,7 @@ struct RunArgs {
   std::string scene, out, from;
   std::vector<std::string> sets;  // --set KEY=VALUE, in order
   int threads = -1;               // -1: the scene's; 0: every core
-  bool quiet = false, replace = false;
+  bool quiet = false, replace = false, resume = false;
 };
 int run(const RunArgs& a);
 int check(const RunArgs& a);

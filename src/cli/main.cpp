@@ -78,7 +78,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1024))
       ->type_name("N");
   run->add_flag("--quiet", ra.quiet, "no progress lines (failures are still reported)");
-  run->add_flag("--replace", ra.replace, "replace the outputs of an earlier run in the folder");
+  CLI::Option* replace =
+      run->add_flag("--replace", ra.replace, "replace the outputs of an earlier run in the folder");
+  run->add_flag("--resume", ra.resume,
+                "continue the interrupted run whose checkpoint is in the --out folder")
+      ->excludes(replace)
+      ->excludes("--from");
 
   RunArgs ca;
   CLI::App* check = app.add_subcommand(

@@ -65,9 +65,16 @@ int run(const RunArgs& a) {
   RunOptions o;
   o.out_dir = a.out.empty() ? "out/" + sc.name : a.out;
   o.from = a.from;
+  o.resume = a.resume;
+  o.checkpoints = sc.render.fps <= 0;
+  if (a.resume && sc.render.fps > 0)
+    throw SceneError(sc.path +
+                     ": a run that draws frames ([render] fps > 0) cannot be "
+                     "resumed: the movie would hold only the part after the checkpoint; "
+                     "give --set render.fps=0, or run it again with --replace");
   o.log = a.quiet ? nullptr : &std::cerr;
   o.stop = &g_stop;
-  const OutputFolder folder(o.out_dir, a.replace, a.from);
+  const OutputFolder folder(o.out_dir, a.replace, a.from, a.resume);
   if (!folder.replaced().empty() && !a.quiet)
     std::cerr << "replaced the earlier run's outputs in " << o.out_dir << ": " << folder.replaced()
               << "\n";

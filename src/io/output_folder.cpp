@@ -15,7 +15,8 @@ namespace facet {
 const char* const kRunOutputs[] = {
     "summary.json",  "log.txt",      "final.facet", "final.vtp",     "final_contacts.vtp",
     "particles.pvd", "contacts.pvd", "final.vtk",   "discharge.csv", "settled.facet",
-    "movie.mp4",     "snapshots",    "frames",      "bodies.csv",    nullptr};
+    "movie.mp4",     "snapshots",    "frames",      "bodies.csv",    "checkpoint",
+    nullptr};
 
 namespace {
 
@@ -33,7 +34,8 @@ bool within(const fs::path& path, const fs::path& item) {
 
 }  // namespace
 
-OutputFolder::OutputFolder(const std::string& dir, bool replace, const std::string& keep) {
+OutputFolder::OutputFolder(const std::string& dir, bool replace, const std::string& keep,
+                           bool resume) {
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
     throw std::runtime_error(dir + ": exists and is not a folder; give another --out");
@@ -51,6 +53,14 @@ OutputFolder::OutputFolder(const std::string& dir, bool replace, const std::stri
                              ": another facet run is writing into this folder now; give "
                              "another --out");
   }
+  if (resume) {
+    if (fs::exists(fs::path(dir) / "checkpoint" / "progress.json", ec)) return;
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error(dir +
+                             ": holds no checkpoint to resume (checkpoint/progress.json): its "
+                             "run finished, or never began a stage; run it without --resume");
+  }
   std::string found;
   for (const char* const* k = kRunOutputs; *k; ++k)
     if (fs::exists(fs::path(dir) / *k, ec)) found += std::string(found.empty() ? "" : ", ") + *k;
@@ -58,8 +68,10 @@ OutputFolder::OutputFolder(const std::string& dir, bool replace, const std::stri
   if (!replace) {
     ::close(fd_);
     fd_ = -1;
-    throw std::runtime_error(dir + ": holds the outputs of an earlier run (" + found +
-                             "); give --replace to delete them first, or another --out");
+    const bool checkpoint = fs::exists(fs::path(dir) / "checkpoint" / "progress.json", ec);
+    throw std::runtime_error(dir + ": holds the outputs of an earlier run (" + found + "); give " +
+                             (checkpoint ? "--resume to continue it from its checkpoint, " : "") +
+                             "--replace to delete them first, or another --out");
   }
   for (const char* const* k = kRunOutputs; *k; ++k) {
     const fs::path item = fs::path(dir) / *k;

@@ -14,7 +14,9 @@ class OutputFolder {
   // A folder that holds an earlier run's outputs is refused, or with `replace` emptied of
   // them first; `keep` (the snapshot a restart reads) may not be among what would go.
   // Throws std::runtime_error naming the folder and what to do.
-  OutputFolder(const std::string& dir, bool replace, const std::string& keep = "");
+  // With `resume`, the folder must hold a checkpoint (run/checkpoint.h) and nothing goes.
+  OutputFolder(const std::string& dir, bool replace, const std::string& keep = "",
+               bool resume = false);
   ~OutputFolder();
   OutputFolder(const OutputFolder&) = delete;
   OutputFolder& operator=(const OutputFolder&) = delete;

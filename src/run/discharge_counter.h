@@ -45,34 +45,44 @@ class DischargeCounter {
   // particles this counter removed (s); -1 for the rest.
   std::vector<double> crossingTimes() const;
   // Per body: its velocity as it crossed (m/s), NaN where not kept.
-  const std::vector<Vec3>& crossingVelocities() const { return crossed_v_; }
-  int discharged() const { return discharged_; }
-  double dischargedMass() const { return mass_; }  // (kg)
-  int remaining() const { return remaining_; }     // active particles at the last update
-  int overOrifice() const { return over_; }        // resting over it, when blocked or stopped
-  double lastOut() const { return last_out_; }     // time the last particle left (s)
+  const std::vector<Vec3>& crossingVelocities() const { return k_.crossed_v; }
+  int discharged() const { return k_.discharged; }
+  double dischargedMass() const { return k_.mass; }  // (kg)
+  int remaining() const { return k_.remaining; }     // active particles at the last update
+  int overOrifice() const { return k_.over; }        // resting over it, when blocked or stopped
+  double lastOut() const { return k_.last_out; }     // time the last particle left (s)
 
- private:
-  const Scene& scene_;
-  const BuiltScene& built_;
-  double open_time_, last_out_, next_sample_;
-  int discharged_, remaining_ = 0, over_ = 0;
-  double mass_;
-  double d_mean_;        // the particles' mean equivalent diameter (m)
-  RestingMass resting_;  // at the last curve point with velocities (NaN before)
-  std::vector<CurvePoint> curve_;
+  // Everything the counter has counted so far: a checkpoint saves it, and a counter made
+  // for the same scene and opening continues from it bit for bit (restore).
   struct Passage {
     double t, mass;  // crossing time (s), mass (kg)
     int body;
   };
-  std::vector<Passage> passed_;  // the removed particles' last downward crossings
-  std::vector<double> last_z_;   // per body: z at the last update (m), NaN before
-  std::vector<double> crossed_;  // per body: time of the last downward crossing, -1 if above
-  std::vector<Vec3> crossed_v_;  // per body: velocity just after it (m/s), NaN if not kept
-  std::vector<double> fall_z_;   // per body below the plane: z where it last held the clock (m)
-  double last_t_ = 0;            // time of the last update (s)
-  int passed_before_;            // removed before this counter started (a restart)
-  double passed_mass_before_;    // (kg)
+  struct Books {
+    double last_out = 0, next_sample = 0;  // the last particle out, the next curve point (s)
+    int discharged = 0, remaining = 0, over = 0;
+    double mass = 0;      // discharged (kg)
+    RestingMass resting;  // at the last curve point with velocities (NaN before)
+    std::vector<CurvePoint> curve;
+    std::vector<Passage> passed;    // the removed particles' last downward crossings
+    std::vector<double> last_z;     // per body: z at the last update (m), NaN before
+    std::vector<double> crossed;    // per body: time of the last downward crossing, -1 if above
+    std::vector<Vec3> crossed_v;    // per body: velocity just after it (m/s), NaN if not kept
+    std::vector<double> fall_z;     // per body below the plane: z where it last held the clock (m)
+    double last_t = 0;              // time of the last update (s)
+    int passed_before = 0;          // removed before this counter started (a restart)
+    double passed_mass_before = 0;  // (kg)
+  };
+  const Books& books() const { return k_; }
+  // Throws std::runtime_error if the books are of another body count.
+  void restore(const Books& books);
+
+ private:
+  const Scene& scene_;
+  const BuiltScene& built_;
+  double open_time_;
+  double d_mean_;  // the particles' mean equivalent diameter (m)
+  Books k_;
 };
 
 }  // namespace facet

@@ -38,10 +38,14 @@ class Probe : public RunObserver {
 };
 
 struct RunOptions {
-  std::string out_dir;          // empty: write nothing
-  std::string from;             // a snapshot to start from (its completed stages are skipped)
-  std::ostream* log = nullptr;  // progress lines (also kept for out_dir/log.txt)
-  double progress_every = 2.0;  // wall-clock seconds between progress lines
+  std::string out_dir;  // empty: write nothing
+  std::string from;     // a snapshot to start from (its completed stages are skipped)
+  bool resume = false;  // continue the run whose checkpoint is in out_dir (checkpoint.h)
+  // Write checkpoints into out_dir (never for a [measure] scene). The command line turns them
+  // off when it draws frames: the movie would hold only the part after a checkpoint.
+  bool checkpoints = true;
+  std::ostream* log = nullptr;              // progress lines (also kept for out_dir/log.txt)
+  double progress_every = 2.0;              // wall-clock seconds between progress lines
   const std::atomic<bool>* stop = nullptr;  // set by Ctrl-C: stop cleanly, write what exists
   std::vector<RunObserver*> observers;      // not owned; their wall time is render_wall
   bool profile = false;                     // time the step's stages (RunResult::stages[k].profile)

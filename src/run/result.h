@@ -57,7 +57,8 @@ struct RunResult {
   double sim_time = 0, wall_time = 0;  // (s)
   double render_wall = 0;              // of the wall time, spent in observers (rendering) (s)
   long steps = 0;
-  double dt = 0;                                          // (s)
+  int pieces = 1;  // processes the run took: 1 + the times it was resumed from a checkpoint
+  double dt = 0;   // (s)
   double fill_end = -1, settle_end = -1, open_time = -1;  // simulated times (s)
   double settle_ke = -1;  // kinetic energy per particle at the end of settling (J)
   bool settled = false;

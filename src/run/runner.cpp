@@ -13,6 +13,7 @@
 #include "io/snapshot.h"
 #include "io/text.h"
 #include "io/vtp.h"
+#include "run/checkpoint.h"
 #include "run/describe.h"
 #include "run/discharge_counter.h"
 #include "run/fill.h"
@@ -67,6 +68,17 @@ class SnapshotWriter : public RunObserver {
     writePvd(dir_ + "/contacts.pvd", contacts_);
   }
   int count() const { return count_; }
+  // What a checkpoint keeps: the files written so far (a resumed run goes on numbering).
+  void save(RunProgress& p) const {
+    p.snapshots_written = count_;
+    p.pvd_particles = particles_;
+    p.pvd_contacts = contacts_;
+  }
+  void restore(const RunProgress& p) {
+    count_ = p.snapshots_written;
+    particles_ = p.pvd_particles;
+    contacts_ = p.pvd_contacts;
+  }
 
  private:
   const Scene& sc_;
@@ -136,6 +148,10 @@ class Runner {
     if (sc.output.snapshot_interval > 0 && !o.out_dir.empty())
       observers_.push_back({&snapshots_, 0, false});
     observers_.push_back({&progress_, 0, false});
+    // A run that measures a calibration cannot be continued: the measurement would cover
+    // only the part after the checkpoint.
+    checkpoints_ = o.checkpoints && !o.out_dir.empty() && !measure_.active();
+    if (checkpoints_ || o.resume) fingerprint_ = runFingerprint(sc, b.model);
   }
 
   // The scene's stages not yet run.
@@ -164,14 +180,20 @@ class Runner {
       }
       const StageKind stage = sc_.stages[next_];
       r_.stage = stageName(stage);
-      stage_t0_ = sim_.state().time;
-      const auto w0 = Clock::now();
-      const long s0 = r_.steps;
+      if (!mid_stage_) {  // a stage resumed from a checkpoint keeps its start
+        stage_t0_ = sim_.state().time;
+        stage_steps0_ = r_.steps;
+        stage_wall_before_ = 0;
+      }
+      mid_stage_ = false;
+      stage_w0_ = Clock::now();
       sim_.resetProfile();
       b_.model.setTimeStep(stageTimeStep(stage));
+      in_stage_ = true;
       runStage(stage);
-      r_.stages.push_back(
-          {stage, r_.steps - s0, sim_.state().time - stage_t0_, since(w0), sim_.profile(), dt()});
+      in_stage_ = false;
+      r_.stages.push_back({stage, r_.steps - stage_steps0_, sim_.state().time - stage_t0_,
+                           stage_wall_before_ + since(stage_w0_), sim_.profile(), dt()});
       ++next_;
       info_.stage_done = stageName(stage);
       if (opt_.stage_done && r_.outcome == Outcome::Complete) opt_.stage_done(stage, sim_.state());
@@ -203,7 +225,13 @@ class Runner {
                                     : std::string("no stage"));
     r_.measured = measure_.finish(sim_.model(), sim_.state());
     r_.sim_time = sim_.state().time;
-    r_.wall_time = since(start_);
+    r_.wall_time = wall_before_ + since(start_);
+    r_.pieces = pieces_;
+    // A checkpoint is kept only for a run that can go on (interrupted); one that ended any
+    // other way has nothing to continue. One this run could not start from (another scene's,
+    // a broken one) is left as it is.
+    if (begun_ && !opt_.out_dir.empty() && r_.outcome != Outcome::Interrupted)
+      removeCheckpoint(opt_.out_dir);
     r_.fraction = b_.total_mass > 0 ? r_.discharged_mass / b_.total_mass : 0;
     const SteadyFlow f = steadyFlow(r_.curve);
     r_.flow_rate_mass = f.mass_rate;
@@ -219,6 +247,11 @@ class Runner {
   // The start, once: the particles placed (or the snapshot restored), then checked.
   void begin() {
     start_ = Clock::now();
+    cpu_at_start_ = processCpuTime();
+    if (opt_.resume) {  // the run's own state, checked when it was written
+      next_ = resumeCheckpoint();
+      return;
+    }
     say(describeScene(sc_, b_));
     next_ = opt_.from.empty() ? prepare() : resume();
     // A start with particles deep in each other or in a wall (placed so, or a snapshot
@@ -240,13 +273,18 @@ class Runner {
       if (!started_) {
         started_ = true;
         begin();
+        begun_ = true;
       }
       f();
     } catch (const Interrupted&) {
       ended_ = true;
       r_.outcome = Outcome::Interrupted;
       r_.message = "interrupted (Ctrl-C or SIGTERM) at t = " + fmt("%.6g", sim_.state().time) +
-                   " s in stage " + r_.stage + ", step " + std::to_string(sim_.state().step);
+                   " s in stage " + r_.stage + ", step " + std::to_string(sim_.state().step) +
+                   (checkpointed_at_stop_ ? "; a checkpoint is in " + checkpointDir(opt_.out_dir) +
+                                                ": `facet run` the scene with --out " +
+                                                opt_.out_dir + " --resume to continue it"
+                                          : "");
     } catch (const BlowUpError& e) {
       ended_ = true;
       r_.outcome = Outcome::BlowUp;
@@ -396,7 +434,108 @@ class Runner {
       if (s.external) r_.render_wall += since(w0);
       s.next = st.time + s.observer->interval();
     }
-    if (opt_.stop && opt_.stop->load()) throw Interrupted{};
+    const bool stop = opt_.stop && opt_.stop->load();
+    if (checkpoints_ && in_stage_ &&
+        (stop || (sc_.output.checkpoint_interval > 0 &&
+                  since(last_checkpoint_) >= sc_.output.checkpoint_interval))) {
+      checkpoint();
+      checkpointed_at_stop_ = stop;
+    }
+    if (stop) throw Interrupted{};
+  }
+
+  // The state and the runner's progress, written between two steps of a stage: the stage's
+  // loop goes on from the top after the step, so everything it needs is in members.
+  void checkpoint() {
+    last_checkpoint_ = Clock::now();
+    RunProgress p;
+    p.fingerprint = fingerprint_;
+    if (!build_) build_ = buildFingerprint();
+    p.build = build_;
+    p.sequence = ++sequence_;
+    p.pieces = pieces_;
+    p.wall_time = wall_before_ + since(start_);
+    p.cpu_time = cpu_before_ + processCpuTime() - cpu_at_start_;
+    p.stage_index = next_;
+    p.stage_t0 = stage_t0_;
+    p.stage_steps0 = stage_steps0_;
+    p.stage_wall = stage_wall_before_ + since(stage_w0_);
+    p.stage_done = info_.stage_done;
+    std::ostringstream rng;
+    rng << rng_;
+    p.rng = rng.str();
+    p.pending = pending_;
+    p.fill_done = fill_done_;
+    for (const Scheduled& s : observers_) p.observer_next.push_back(s.next);
+    snapshots_.save(p);
+    p.log = log_;
+    p.result = r_;
+    p.counting = counter_ != nullptr;
+    if (counter_) p.counter = counter_->books();
+    try {
+      writeCheckpoint(opt_.out_dir, b_.model, sim_.state(), snapshotInfo(), p);
+    } catch (const std::exception& e) {  // the run goes on; the last checkpoint stays
+      say("warning: no checkpoint written at t = " + fmt("%.6g", sim_.state().time) +
+          " s: " + e.what());
+    }
+  }
+
+  // Continues the run whose checkpoint is in the output folder: the state, the stage it was
+  // in and how far, and what had been counted. Returns the stage's index.
+  size_t resumeCheckpoint() {
+    if (!checkpoints_)
+      throw SceneError(sc_.path + ": this run cannot be resumed: " +
+                       (measure_.active() ? std::string("it measures a calibration ([measure])")
+                                          : std::string("its checkpoints are off")));
+    RunProgress p;
+    SnapshotInfo in;
+    const State s = readCheckpoint(opt_.out_dir, b_.model, p, in);
+    const std::string file = checkpointDir(opt_.out_dir) + "/progress.json";
+    if (p.fingerprint != fingerprint_)
+      throw SceneError(file +
+                       ": written by a run of another scene: the scene file, its --set "
+                       "overrides (other than threads, [output] and [render]) or the seed "
+                       "differ; run " +
+                       sc_.path + " with the same ones, or without --resume");
+    if (p.stage_index >= sc_.stages.size() ||
+        stageName(sc_.stages[p.stage_index]) != p.result.stage)
+      throw SceneError(file + ": stage " + std::to_string(p.stage_index) + " ('" + p.result.stage +
+                       "') is not this scene's");
+    if (p.observer_next.size() != observers_.size())
+      throw SceneError(file + ": written with " + std::to_string(p.observer_next.size()) +
+                       " observers, this run has " + std::to_string(observers_.size()) +
+                       " (snapshots and measurements on or off)");
+    sim_.restore(s);
+    log_ = p.log;
+    r_ = p.result;
+    info_.stage_done = p.stage_done;
+    std::istringstream(p.rng) >> rng_;
+    pending_ = p.pending;
+    fill_done_ = p.fill_done;
+    stage_t0_ = p.stage_t0;
+    stage_steps0_ = p.stage_steps0;
+    stage_wall_before_ = p.stage_wall;
+    wall_before_ = p.wall_time;
+    cpu_before_ = p.cpu_time;
+    pieces_ = p.pieces + 1;
+    sequence_ = p.sequence;
+    for (size_t k = 0; k < observers_.size(); ++k) observers_[k].next = p.observer_next[k];
+    snapshots_.restore(p);
+    if (b_.gate >= 0 && sc_.open.slide) slideGate(r_.open_time >= 0 ? r_.open_time : 1e300);
+    if (b_.vibrator >= 0 && r_.open_time >= 0) startVibrator(r_.open_time);
+    if (p.counting) {
+      counter_ = std::make_unique<DischargeCounter>(sc_, b_, r_.open_time, s.time);
+      counter_->restore(p.counter);
+    }
+    mid_stage_ = true;
+    build_ = buildFingerprint();
+    say("resuming from " + file + " at t = " + fmt("%.6g", s.time) + " s in stage " + r_.stage +
+        " (piece " + std::to_string(pieces_) + " of the run; " + fmt("%.1f", wall_before_) +
+        " s wall and " + fmt("%.1f", cpu_before_) + " s CPU before)" +
+        (p.build != build_ ? "; note: written by another build of facet, so the run is the "
+                             "same only if the physics did not change between them"
+                           : ""));
+    return p.stage_index;
   }
 
   void step() {
@@ -411,7 +550,7 @@ class Runner {
   void fill() {
     const Region reg = fillRegion(sc_, b_);
     const size_t total = pending_.size();
-    size_t done = 0;
+    size_t& done = fill_done_;  // a member: a checkpoint keeps it
     progress_.stage(r_.stage, stage_t0_, total / sc_.fill.rate, [&] {
       return std::to_string(done) + " of " + std::to_string(total) + " particles in";
     });
@@ -427,6 +566,7 @@ class Runner {
       step();
     }
     pending_.clear();
+    fill_done_ = 0;
     r_.fill_end = sim_.state().time;
     say("fill: " + std::to_string(total) + " particles poured by t = " + fmt("%.4g", r_.fill_end) +
         " s");
@@ -437,6 +577,7 @@ class Runner {
     c.ke_per_particle = sc_.settle.ke_per_particle;
     c.min_time = sc_.settle.min_time;
     c.max_time = sc_.settle.max_time;
+    c.started_at = stage_t0_;
     double ke = 0;  // the last measured energy per particle (J)
     progress_.stage(r_.stage, stage_t0_, c.max_time, [&] {
       return "kinetic energy " + fmt("%.3g", ke) + " J per particle (target " +
@@ -517,8 +658,11 @@ class Runner {
   void discharge() {
     if (r_.open_time < 0)
       throw SceneError("stage \"discharge\" needs the gate opened first (\"open\")");
-    DischargeCounter count(sc_, b_, r_.open_time, sim_.state().time, r_.discharged,
-                           r_.discharged_mass);
+    // A member (a checkpoint keeps its books); made here unless a checkpoint restored it.
+    if (!counter_)
+      counter_ = std::make_unique<DischargeCounter>(sc_, b_, r_.open_time, sim_.state().time,
+                                                    r_.discharged, r_.discharged_mass);
+    DischargeCounter& count = *counter_;
     const auto active = [&](int i) { return sim_.active(i); };
     const auto remove = [&](int i) { sim_.deactivate(i); };
     progress_.stage(r_.stage, stage_t0_, sc_.discharge.max_time, [&] {
@@ -573,6 +717,7 @@ class Runner {
     r_.first_through = count.firstThrough();
     r_.crossed_at = count.crossingTimes();
     r_.crossed_v = count.crossingVelocities();
+    counter_.reset();
   }
 
   // Runs for [run] duration, or until the scene's measurement has its answer.
@@ -614,10 +759,25 @@ class Runner {
   std::mt19937_64 rng_;
   std::string log_;
   Clock::time_point start_;
-  double stage_t0_ = 0;
-  size_t next_ = 0;  // the next stage's index in sc_.stages
+  double stage_t0_ = 0;           // the running stage's start (simulated s)
+  long stage_steps0_ = 0;         // r_.steps then
+  double stage_wall_before_ = 0;  // its wall time in earlier pieces of the run (s)
+  Clock::time_point stage_w0_;    // its start in this piece
+  size_t next_ = 0;               // the next stage's index in sc_.stages
   bool started_ = false, ended_ = false, finished_ = false;
-  double gate_clear_at_ = 1e300;  // when a sliding gate is clear and goes (s)
+  bool begun_ = false;      // the start (placing, a snapshot or a checkpoint) succeeded
+  bool in_stage_ = false;   // a stage's loop is running (checkpoints are written only then)
+  bool mid_stage_ = false;  // the next stage is resumed, not begun
+  // Checkpoints: on (an output folder, no frames, no measurement), the scene's fingerprint
+  // and the executable's, written so far, and what earlier pieces of the run cost.
+  bool checkpoints_ = false, checkpointed_at_stop_ = false;
+  uint64_t fingerprint_ = 0, build_ = 0;
+  int sequence_ = 0, pieces_ = 1;
+  double wall_before_ = 0, cpu_before_ = 0, cpu_at_start_ = 0;  // (s)
+  Clock::time_point last_checkpoint_ = Clock::now();
+  size_t fill_done_ = 0;                       // of pending_, poured in
+  std::unique_ptr<DischargeCounter> counter_;  // while the discharge runs
+  double gate_clear_at_ = 1e300;               // when a sliding gate is clear and goes (s)
   std::vector<int> pending_;
   SnapshotInfo info_;
   Measurement measure_;

@@ -13,7 +13,7 @@ double kineticEnergyPerParticle(const Simulator& sim, const std::vector<int>& pa
 SettleResult settle(Simulator& sim, const std::vector<int>& particles, const SettleCriteria& c,
                     const std::function<void(double)>& after_step) {
   SettleResult r;
-  const double t0 = sim.state().time;
+  const double t0 = c.started_at >= 0 ? c.started_at : sim.state().time;
   r.ke_per_particle = kineticEnergyPerParticle(sim, particles);
   while (true) {
     const double elapsed = sim.state().time - t0;

@@ -13,6 +13,7 @@ struct SettleCriteria {
   double min_time = 0;            // not before this much simulated time (s)
   double max_time = 3;            // give up after this much (s)
   int check_every = 200;          // steps between energy checks
+  double started_at = -1;         // when the settle began (s); -1: now (a resumed one says)
 };
 
 struct SettleResult {

@@ -91,6 +91,7 @@ std::string summaryJson(const Scene& sc, const RunResult& r) {
   j["simulated_time_s"] = num(r.sim_time);
   j["render_wall_time_s"] = num(r.render_wall);
   j["wall_time_s"] = num(r.wall_time);
+  j["pieces"] = r.pieces;  // 1 + the times it was resumed from a checkpoint
   ordered_json stages = ordered_json::array();
   for (const StageStat& st : r.stages) {
     ordered_json e;

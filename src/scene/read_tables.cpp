@@ -476,11 +476,16 @@ class TableReader {
     });
     table("run", {"duration"},
           [&](Reader& r) { sc.run.duration = r.number("duration", 1, "s", Reader::Positive); });
-    table("output", {"snapshot_interval", "vtk", "curve_interval"}, [&](Reader& r) {
-      sc.output.snapshot_interval = r.number("snapshot_interval", 0, "s", Reader::NonNegative);
-      sc.output.vtk = r.flag("vtk", true);
-      sc.output.curve_interval = r.number("curve_interval", 0.01, "s", Reader::Positive);
-    });
+    table("output", {"snapshot_interval", "vtk", "curve_interval", "checkpoint_interval"},
+          [&](Reader& r) {
+            sc.output.snapshot_interval =
+                r.number("snapshot_interval", 0, "s", Reader::NonNegative);
+            sc.output.checkpoint_interval =
+                r.number("checkpoint_interval", 600, "s of wall time (0: only when interrupted)",
+                         Reader::NonNegative);
+            sc.output.vtk = r.flag("vtk", true);
+            sc.output.curve_interval = r.number("curve_interval", 0.01, "s", Reader::Positive);
+          });
   }
 
   // [render]: frames and movies while running

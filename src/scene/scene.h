@@ -138,6 +138,9 @@ struct Scene {
   } run;
   struct Output {
     double snapshot_interval = 0;  // (s); 0 = stage ends only
+    // Wall-clock seconds between checkpoints (run/checkpoint.h; also one when interrupted);
+    // 0 = only when interrupted.
+    double checkpoint_interval = 600;
     bool vtk = true;
     double curve_interval = 0.01;  // (s)
   } output;
