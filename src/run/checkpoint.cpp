@@ -351,7 +351,9 @@ void writeCheckpoint(const std::string& out_dir, const Model& model, const State
   j["log"] = p.log;
   j["result"] = resultJson(p.result);
   j["counter"] = p.counting ? booksJson(p.counter) : json(nullptr);
-  writeFileAtomic(dir + "/progress.json", j.dump(1) + "\n");
+  // Bytes that are not UTF-8 (a path in the log, say) are replaced rather than refused.
+  writeFileAtomic(dir + "/progress.json",
+                  j.dump(1, ' ', false, json::error_handler_t::replace) + "\n");
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec))
     if (e.path().extension() == ".facet" && e.path().filename() != snap) fs::remove(e.path(), ec);

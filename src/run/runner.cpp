@@ -101,6 +101,8 @@ class ProgressLines : public RunObserver {
              std::function<std::string()> detail) {
     name_ = name, t0_ = t0, limit_ = limit, detail_ = std::move(detail);
   }
+  // A run resumed at simulated time t: the next line's speed counts from there.
+  void resumeAt(double t) { sim_at_last_ = t; }
   void observe(const Model& model, const State& st) override {
     const auto now = Clock::now();
     const double dwall = std::chrono::duration<double>(now - last_).count();
@@ -527,6 +529,7 @@ class Runner {
       counter_ = std::make_unique<DischargeCounter>(sc_, b_, r_.open_time, s.time);
       counter_->restore(p.counter);
     }
+    progress_.resumeAt(s.time);
     mid_stage_ = true;
     build_ = buildFingerprint();
     say("resuming from " + file + " at t = " + fmt("%.6g", s.time) + " s in stage " + r_.stage +
