@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The command line under bad input (ctest: cli_bad_input): SIGTERM ends a run as Ctrl-C does
 # (summary, log and curve written, exit 130); a folder being written is locked; a folder of
-# an earlier run is refused unless --replace; --quiet never hides a failure; render --size
+# an earlier run is refused unless --replace; --resume is refused where it cannot go on;
+# --quiet never hides a failure; render --size
 # is parsed strictly; the command line's own errors exit 2 naming the option, --help lists
 # every option with its unit, --version the git commit. Usage: cli_bad_input.sh FACET SOURCE_DIR SCRATCH_DIR
 set -u
@@ -43,12 +44,16 @@ expect replace 0 "replaced the earlier run's outputs" -- \
   "$FACET" run "$DROP" --out "$DIR/run" --replace --set run.duration=0.01
 grep -q '"scene": "calibration_drop_d6"' "$DIR/run/summary.json" && ! [ -e "$DIR/run/settled.facet" ] &&
   echo "ok   replaced" || { echo "FAIL replaced"; fail=1; }
+# --resume: a run that draws frames (the demo), a folder with no checkpoint, with --replace.
+expect resume_frames 1 "draws frames" -- "$FACET" run "$DEMO" --out "$DIR/run" --resume
+expect resume_replace 2 "excludes" -- "$FACET" run "$DROP" --out "$DIR/run" --resume --replace
 # --quiet: silent when it works, never when it fails.
 expect quiet_ok 0 "" -- "$FACET" run "$DROP" --out "$DIR/q1" --quiet --set run.duration=0.01
 [ -s "$DIR/quiet_ok.err" ] && { echo "FAIL quiet_ok printed:"; cat "$DIR/quiet_ok.err"; fail=1; }
 expect quiet_error 1 "overlap at the start" -- "$FACET" run "$DROP" --out "$DIR/q2" --quiet \
   --set particles.d6.count=2 --set "particles.d6.positions=[[0,0,0.1],[0,0,0.115]]"
 expect quiet_folder 1 "error" -- "$FACET" run "$DROP" --out /dev/null/x --quiet
+expect resume_none 1 "holds no checkpoint to resume" -- "$FACET" run "$DROP" --out "$DIR/q1" --resume
 for size in 0x0 4294967936x720 640x480junk 641x480; do
   expect "size_$size" 1 "error: --size $size" -- "$FACET" render "$DROP" --size "$size" \
     --from "$DIR/q1/final.facet" --out "$DIR/render"
@@ -66,7 +71,7 @@ expect version 0 "^facet [0-9.]* (git commit [0-9a-f]\{12\}" -- "$FACET" --versi
 expect help 0 "Subcommands:" -- "$FACET" --help
 # Every option of a command in its help, with its unit where it has one.
 expect run_help 0 "" -- "$FACET" run --help
-for opt in "--out DIR" "--set KEY=VALUE" "--from SNAPSHOT" "--threads N" "--quiet" "--replace"; do
+for opt in "--out DIR" "--set KEY=VALUE" "--from SNAPSHOT" "--threads N" "--quiet" "--replace" "--resume"; do
   grep -q -- "$opt" "$DIR/run_help.out" || { echo "FAIL run --help lacks $opt"; fail=1; }
 done
 expect info_help 0 "" -- "$FACET" info --help

@@ -69,9 +69,10 @@ int run(const RunArgs& a) {
   o.checkpoints = sc.render.fps <= 0;
   if (a.resume && sc.render.fps > 0)
     throw SceneError(sc.path +
-                     ": a run that draws frames ([render] fps > 0) cannot be "
-                     "resumed: the movie would hold only the part after the checkpoint; "
-                     "give --set render.fps=0, or run it again with --replace");
+                     ": a run that draws frames ([render] fps > 0) writes no checkpoints and "
+                     "cannot be resumed (the movie would hold only the part after one); run "
+                     "it again with --replace, with --set render.fps=0 to be able to resume "
+                     "it, and draw its snapshots afterwards (facet render --snapshots)");
   o.log = a.quiet ? nullptr : &std::cerr;
   o.stop = &g_stop;
   const OutputFolder folder(o.out_dir, a.replace, a.from, a.resume);
