@@ -48,6 +48,9 @@ class PyRun {
     checkFit(scene_, built_);
     opt_.out_dir = out;
     opt_.from = start_from;
+    // No checkpoints: the module has no resume (a script drives its own stages and steps;
+    // `facet run --resume` continues a command-line run).
+    opt_.checkpoints = false;
     opt_.log = quiet ? nullptr : &std::cerr;
     run_ = std::make_unique<Run>(scene_, built_, opt_);
   }
