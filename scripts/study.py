@@ -51,6 +51,7 @@ import re
 import shutil
 import statistics
 import subprocess
+import time
 import sys
 import tomllib
 
@@ -243,6 +244,53 @@ def restore_run(out, record):
     return True
 
 
+# An unfinished run's checkpoint (facet's OUT/checkpoint/) is copied into the archive too,
+# each time facet writes a newer one, so that a run longer than a session goes on from it
+# on another checkout or machine; the copy goes once the run is archived.
+def archive_checkpoint(out, record):
+    src = os.path.join(out, "checkpoint")
+    dest = os.path.join(ARCHIVE, os.path.basename(out), "checkpoint")
+    try:
+        with open(os.path.join(src, "progress.json")) as f:
+            progress = json.load(f)
+        snap = progress["snapshot"]
+        os.makedirs(dest, exist_ok=True)
+        # The state first, then the progress file that names it (as facet writes them): a
+        # copy cut short leaves the last whole one. facet may have moved on to a newer
+        # snapshot meanwhile (the copy fails): the next one is copied then.
+        shutil.copyfile(os.path.join(src, snap), os.path.join(dest, snap + ".partial"))
+        os.replace(os.path.join(dest, snap + ".partial"), os.path.join(dest, snap))
+        for name, value in (("progress.json", progress), ("started.json", portable(record))):
+            with open(os.path.join(dest, name + ".partial"), "w") as f:
+                json.dump(value, f)
+            os.replace(os.path.join(dest, name + ".partial"), os.path.join(dest, name))
+        for name in os.listdir(dest):
+            if name.endswith(".facet") and name != snap:
+                os.remove(os.path.join(dest, name))
+    except (OSError, ValueError, KeyError):
+        pass
+
+
+def restore_checkpoint(out, record):
+    """Copies the archive's checkpoint of this run into `out`, if there is one."""
+    src = os.path.join(ARCHIVE, os.path.basename(out), "checkpoint")
+    try:
+        with open(os.path.join(src, "started.json")) as f:
+            if json.load(f) != portable(record):
+                return
+        with open(os.path.join(src, "progress.json")) as f:
+            snap = json.load(f)["snapshot"]
+        dest = os.path.join(out, "checkpoint")
+        shutil.rmtree(dest, ignore_errors=True)
+        os.makedirs(dest)
+        for name in (snap, "progress.json"):
+            shutil.copyfile(os.path.join(src, name), os.path.join(dest, name))
+        with open(os.path.join(out, "started.json"), "w") as f:
+            json.dump(record, f)
+    except (OSError, ValueError, KeyError):
+        pass
+
+
 def finished(out, record):
     """Whether `out` holds a finished run of exactly this record (an interrupted one is not)."""
     path = os.path.join(out, "summary.json")
@@ -285,7 +333,7 @@ def resumable(out, record):
         return None
 
 
-def run_one(facet, scene, out, sets, seed, start=None):
+def run_one(facet, scene, out, sets, seed, start=None, anew=False):
     record = run_record(scene, sets, seed, start)
     if done_before(out, record):
         return read_run(out)
@@ -297,7 +345,10 @@ def run_one(facet, scene, out, sets, seed, start=None):
     # costs, not the work lost after a checkpoint to a kill.
     # The run as the Python module describes it (facet.Run(scene, set, seed, threads,
     # start_from)), with no snapshots, ParaView files or frames.
-    prior = resumable(out, record)
+    prior = None if anew else resumable(out, record)
+    if prior is None and ARCHIVE and not FRESH and not anew:
+        restore_checkpoint(out, record)
+        prior = resumable(out, record)
     cmd = [facet, "run", scene, "--quiet", "--resume" if prior is not None else "--replace",
            "--out", out, "--set", "output.snapshot_interval=0", "--set", "output.vtk=false",
            "--set", "render.fps=0"]
@@ -306,6 +357,7 @@ def run_one(facet, scene, out, sets, seed, start=None):
     for s in vocabulary.overrides(sets, seed=seed, threads=RUN_THREADS):
         cmd += ["--set", s]
     os.makedirs(out, exist_ok=True)
+    ckpt = os.path.join(out, "checkpoint", "progress.json")
     # What the run is, for a later piece to check before it resumes (facet checks too).
     with open(os.path.join(out, "started.json.partial"), "w") as f:
         json.dump(record, f)
@@ -313,8 +365,27 @@ def run_one(facet, scene, out, sets, seed, start=None):
     with open(os.path.join(out, "stderr.txt"), "a" if prior is not None else "w") as err:
         p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
         # The run's own CPU time: a cost that other work on the machine does not inflate.
-        _, _, usage = os.wait4(p.pid, 0)
+        # With an archive, each newer checkpoint is copied there while it runs.
+        if ARCHIVE:
+            seen, nap = None, 0.01
+            while True:
+                pid, _, usage = os.wait4(p.pid, os.WNOHANG)
+                if pid:
+                    break
+                try:
+                    stamp = os.stat(ckpt).st_mtime_ns
+                except OSError:
+                    stamp = None
+                if stamp is not None and stamp != seen:
+                    archive_checkpoint(out, record)
+                    seen = stamp
+                time.sleep(nap)
+                nap = min(1.0, nap * 1.5)
+        else:
+            _, _, usage = os.wait4(p.pid, 0)
     cpu = usage.ru_utime + usage.ru_stime + (prior or 0.0)
+    if ARCHIVE and os.path.exists(ckpt):  # stopped after a checkpoint: the last one
+        archive_checkpoint(out, record)
     if not os.path.exists(os.path.join(out, "summary.json")):
         with open(os.path.join(out, "stderr.txt")) as f:
             lines = f.read().strip().splitlines()
@@ -326,10 +397,17 @@ def run_one(facet, scene, out, sets, seed, start=None):
         json.dump(record, f)
     os.replace(os.path.join(out, "run.json.partial"), os.path.join(out, "run.json"))
     run = read_run(out)
+    if prior is not None and run.get("status") == "error":
+        # facet refused the checkpoint (a scene edited since, a damaged file): made anew.
+        print(f"  {os.path.basename(out)}: not resumed ({run.get('message')}); made anew",
+              file=sys.stderr, flush=True)
+        return run_one(facet, scene, out, sets, seed, start, anew=True)
     # A run stopped by a signal (its summary says interrupted) is done again on a rerun, here
     # or on another checkout: it is not archived.
     if ARCHIVE and run.get("status") != "interrupted":
         archive_run(out, record)
+        shutil.rmtree(os.path.join(ARCHIVE, os.path.basename(out), "checkpoint"),
+                      ignore_errors=True)
     return run
 
 

@@ -4,7 +4,7 @@
 # and as two shards must give the same merged results; the physics must hold (no sphere
 # passes an orifice shorter than itself, all pass one of five diameters); a rerun skips
 # what is done and redoes an interrupted run, which the archive does not keep; a run killed
-# after it wrote a checkpoint goes on from it.
+# after it wrote a checkpoint goes on from it, here or, from the archive, on another checkout.
 # Usage: tests/ensemble.sh FACET SOURCE_DIR SCRATCH_DIR
 set -euo pipefail
 facet=$1 src=$2 scratch=$3/ensemble
@@ -174,4 +174,32 @@ assert resumed > 0, "no run was killed after a checkpoint"
 print(f"{resumed} of {len(names)} runs resumed from a checkpoint, each the same as in one piece")
 PY
 
-echo "ensemble.sh: local, mpirun -np 2 and 2 shards agree on 18 runs; physics, resume, the archive, interrupted runs and runs resumed from checkpoints hold"
+# With an archive, the checkpoint of a run killed after it wrote one is kept there too, and
+# another checkout (a fresh output folder, as on another machine) goes on from it.
+mkdir -p "$scratch/checkout4"
+cp "$scratch/checkout2/spec.toml" "$scratch/checkout2/ensemble_hopper.toml" "$scratch/checkout4/"
+$py "$src/scripts/study.py" "$scratch/checkout4/spec.toml" --facet "$scratch/killed_facet" \
+  --out "$scratch/arch6" --shard 0/3 >/dev/null 2>&1 || true
+n_ck=$(ls -d "$scratch"/checkout4/archive/*/checkpoint 2>/dev/null | wc -l)
+[ "$n_ck" -gt 0 ] || fail "no checkpoint of a killed run was archived"
+$py "$src/scripts/study.py" "$scratch/checkout4/spec.toml" --facet "$facet" --out "$scratch/arch7" \
+  --shard 0/3 >/dev/null 2>"$scratch/arch7.log" || fail "resuming from the archive's checkpoints"
+$py - "$scratch/arch7/runs" "$scratch/local/runs" "$scratch/checkout4/archive" "$n_ck" <<'PY' \
+  || fail "runs resumed from archived checkpoints differ from the local run"
+import json, os, sys
+resumed = 0
+for name in sorted(os.listdir(sys.argv[1])):
+    a = json.load(open(os.path.join(sys.argv[1], name, "summary.json")))
+    b = json.load(open(os.path.join(sys.argv[2], name, "summary.json")))
+    resumed += a["pieces"] == 2
+    for k in ("status", "message", "steps", "simulated_time_s", "flow_rate_kg_per_s",
+              "packing_height_m", "particles_discharged"):
+        assert k in b and a.get(k) == b.get(k), (name, k, a.get(k), b.get(k))
+    arch = os.path.join(sys.argv[3], name)
+    assert os.path.exists(os.path.join(arch, "summary.json")), name
+    assert not os.path.exists(os.path.join(arch, "checkpoint")), name
+assert resumed == int(sys.argv[4]), (resumed, sys.argv[4])
+print(f"{resumed} runs resumed on another checkout from the archive's checkpoints")
+PY
+
+echo "ensemble.sh: local, mpirun -np 2 and 2 shards agree on 18 runs; physics, resume, the archive, interrupted runs and runs resumed from checkpoints, here and on another checkout, hold"
