@@ -51,8 +51,8 @@ import re
 import shutil
 import statistics
 import subprocess
-import time
 import sys
+import time
 import tomllib
 
 import matplotlib
