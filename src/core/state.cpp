@@ -3,24 +3,10 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "core/fnv.h"
 #include "core/model.h"
 
 namespace facet {
-namespace {
-
-struct Fnv {
-  uint64_t h = 1469598103934665603ull;
-  void bytes(const void* p, size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
-  }
-  void num(double x) { bytes(&x, sizeof x); }
-  void vec(const Vec3& v) {
-    for (int k = 0; k < 3; ++k) num(v[k]);
-  }
-};
-
-}  // namespace
 
 uint64_t stateHash(const State& s) {
   Fnv f;

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/fnv.h"
 #include "io/files.h"
 #include "scene/scene.h"
 
@@ -20,20 +21,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 constexpr const char* kFormat = "facet checkpoint 1";
-
-// FNV-1a over bytes.
-struct Fnv {
-  uint64_t h = 1469598103934665603ull;
-  void bytes(const void* p, size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    for (size_t k = 0; k < n; ++k) h = (h ^ c[k]) * 1099511628211ull;
-  }
-  void text(const std::string& s) { bytes(s.data(), s.size() + 1); }  // with its end
-  template <class T>
-  void value(T v) {
-    bytes(&v, sizeof v);
-  }
-};
 
 std::string readAll(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
