@@ -16,6 +16,7 @@ PACKAGES=(
   openmpi-bin python3-mpi4py
   paraview python3-paraview xvfb xauth  # python3-paraview also gives python3 VTK (it conflicts with python3-vtk9)
   clang libclang-rt-14-dev libomp-14-dev
+  valgrind  # scripts/count_instructions.sh: instruction counts, steady where wall time is not
 )
 if [ "$(id -u)" -ne 0 ]; then
   echo "install-deps.sh: must run as root (it calls apt-get)" >&2

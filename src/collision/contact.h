@@ -51,6 +51,11 @@ struct PosedPolyhedron {
   std::vector<Vec3> verts;      // world (m)
   std::vector<Vec3> normals;    // world face normals
   std::vector<double> offsets;  // n . x = offset (m)
+  // A ball holding the core: the vertices' centroid and their largest distance from it
+  // (world, m; ConvexPolyhedron::vertexCentroid, vertexBound), widened by a relative 1e-12
+  // against the rounding of the posed vertices.
+  Vec3 centre = Vec3::Zero();
+  double bound = 0;
 };
 
 void posePolyhedron(const ConvexPolyhedron& core, double radius, const Quat& q, const Vec3& x,

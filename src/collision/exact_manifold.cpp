@@ -14,6 +14,8 @@ void posePolyhedron(const ConvexPolyhedron& core, double radius, const Quat& q, 
   const auto& vs = core.verts();
   out.verts.resize(vs.size());
   for (size_t i = 0; i < vs.size(); ++i) out.verts[i] = R * vs[i] + x;
+  out.centre = R * core.vertexCentroid() + x;
+  out.bound = core.vertexBound() * (1 + 1e-12);
   const auto& fs = core.faces();
   out.normals.resize(fs.size());
   out.offsets.resize(fs.size());
@@ -57,10 +59,18 @@ bool insideFace(const PosedPolyhedron& P, int f, const Vec3& pp) {
 // second.
 double closestMasked(const PosedPolyhedron& P, const Vec3& p, uint64_t mask, Vec3& q, int& kind,
                      int& index, double cutoff, bool deepest_first) {
+  // Beyond the ball that holds the core by more than `cutoff`: so is the core (no face loop).
+  const double reach = P.bound + cutoff;
+  const double c2 = (p - P.centre).squaredNorm();
+  if (c2 > reach * reach) {
+    kind = 0;
+    index = 0;
+    return std::sqrt(c2) - P.bound;
+  }
   thread_local std::vector<double> sdv;
   const ConvexPolyhedron& core = *P.core;
   const int nf = static_cast<int>(P.normals.size());
-  sdv.resize(nf);
+  if (sdv.size() < static_cast<size_t>(nf)) sdv.resize(nf);
   double maxsd = -kInf;
   int maxf = 0;
   for (int f = 0; f < nf; ++f) {

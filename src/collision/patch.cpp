@@ -10,9 +10,10 @@ struct P2 {
   double s, t;
 };
 
-// Keeps the part of `poly` where a s + b t + c <= 0.
-void clipHalfPlane(std::vector<P2>& poly, double a, double b, double c) {
-  std::vector<P2> out;
+// Keeps the part of `poly` where a s + b t + c <= 0; `out` is scratch (its capacity is kept,
+// so clipping allocates nothing once the buffers have grown).
+void clipHalfPlane(std::vector<P2>& poly, std::vector<P2>& out, double a, double b, double c) {
+  out.clear();
   const size_t m = poly.size();
   for (size_t k = 0; k < m; ++k) {
     const P2& p = poly[k];
@@ -67,7 +68,9 @@ bool facePatch(const PosedPolyhedron& A, const PosedPolyhedron* B, const Vec3& p
   Vec3 o = Vec3::Zero();
   for (int v : facesA) o += A.verts[v];
   o /= static_cast<double>(facesA.size());
-  std::vector<P2> poly;
+  // Per-thread polygon buffers: the contact laws call this for every face-face pair.
+  thread_local std::vector<P2> poly, scratch;
+  poly.clear();
   for (int v : facesA) {
     const Vec3 d = A.verts[v] - o;
     poly.push_back({d.dot(e1), d.dot(e2)});
@@ -81,7 +84,7 @@ bool facePatch(const PosedPolyhedron& A, const PosedPolyhedron* B, const Vec3& p
       const double ps = p.dot(e1), pt = p.dot(e2), qs = q.dot(e1), qt = q.dot(e2);
       // Going p -> q clockwise, the inside is to the right: keep cross((q-p),(x-p)) <= 0.
       const double a = -(qt - pt), b = (qs - ps);
-      clipHalfPlane(poly, a, b, -(a * ps + b * pt));
+      clipHalfPlane(poly, scratch, a, b, -(a * ps + b * pt));
     }
   }
   if (poly.size() < 3) return false;
@@ -95,7 +98,7 @@ bool facePatch(const PosedPolyhedron& A, const PosedPolyhedron* B, const Vec3& p
   const double gs = -(lamB(1, 0) - lamA(1, 0)) - (g0 - R);
   const double gt = -(lamB(0, 1) - lamA(0, 1)) - (g0 - R);
   auto depth = [&](const P2& p) { return g0 + gs * p.s + gt * p.t; };
-  clipHalfPlane(poly, -gs, -gt, -g0);  // keep depth >= 0
+  clipHalfPlane(poly, scratch, -gs, -gt, -g0);  // keep depth >= 0
   if (poly.size() < 3) return false;
   double area = 0, I0 = 0, Is = 0, It = 0;
   const P2& p0 = poly[0];

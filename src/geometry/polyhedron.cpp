@@ -32,6 +32,11 @@ void ConvexPolyhedron::build() {
     f.normal = n.normalized();
     f.offset = f.normal.dot(c / static_cast<double>(m));
   }
+  centroid_.setZero();
+  for (const Vec3& v : verts_) centroid_ += v;
+  if (!verts_.empty()) centroid_ /= static_cast<double>(verts_.size());
+  vertexBound_ = 0;
+  for (const Vec3& v : verts_) vertexBound_ = std::max(vertexBound_, (v - centroid_).norm());
   faceVertexBits_.clear();
   if (verts_.size() <= 64)
     for (const PolyFace& f : faces_) {

@@ -42,8 +42,11 @@ class ConvexPolyhedron {
   ConvexPolyhedron transformed(const Mat3& R, const Vec3& t) const;
   ConvexPolyhedron scaled(double s) const;
   double boundingRadius() const;  // max |v| about the local origin (m)
-  double inradius() const;        // min face offset about the local origin (m)
-  double surfaceArea() const;     // (m^2)
+  // A ball holding every vertex: their centroid (local, m) and largest distance from it (m).
+  const Vec3& vertexCentroid() const { return centroid_; }
+  double vertexBound() const { return vertexBound_; }
+  double inradius() const;     // min face offset about the local origin (m)
+  double surfaceArea() const;  // (m^2)
   // Integral of mean curvature: sum over edges of length * exterior dihedral angle / 2 (m).
   double meanCurvatureIntegral() const;
   double faceArea(int f) const;
@@ -56,6 +59,8 @@ class ConvexPolyhedron {
   std::vector<std::vector<int>> vertFaces_;
   std::vector<std::vector<int>> faceEdges_;
   std::vector<uint64_t> faceVertexBits_;
+  Vec3 centroid_ = Vec3::Zero();
+  double vertexBound_ = 0;
   friend ConvexPolyhedron flatPolygon(const std::vector<Vec3>& corners);
 };
 
