@@ -159,7 +159,8 @@ namespace {
 // Per-thread scratch of the fast manifold: sized once, reused by every pair.
 struct PairScratch {
   std::vector<double> projA, projB;  // vertex . n
-  std::vector<char> candA, candB;    // inside the slab
+  std::vector<char> candA, candB;    // inside the slab (of the edge search)
+  std::vector<int> listA, listB;     // the vertices inside the slab
   std::vector<int> vvPartner;        // A vertex -> B vertex of a vertex-vertex contact
   struct Edge {
     int index;
@@ -171,25 +172,25 @@ struct PairScratch {
   std::vector<Edge> edgesA, edgesB;
 };
 
-uint64_t candidateFaces(const PosedPolyhedron& P, const std::vector<char>& cand) {
+// The faces of P with a vertex among the `count` candidates in `list`, as bits (all ones for
+// cores of more than 64 faces: every face then takes the polygon test).
+uint64_t candidateFaces(const PosedPolyhedron& P, const int* list, int count) {
+  const auto& bits = P.core->vertexFaceBits();
+  if (bits.empty()) return ~uint64_t(0);
   uint64_t m = 0;
-  const auto& faces = P.core->faces();
-  const auto& bits = P.core->faceVertexBits();
-  if (!bits.empty() && faces.size() <= 64) {  // by the faces' vertex bits
-    uint64_t c = 0;
-    for (size_t v = 0; v < cand.size(); ++v) c |= uint64_t(cand[v] != 0) << v;
-    for (size_t f = 0; f < faces.size(); ++f) m |= uint64_t((bits[f] & c) != 0) << f;
-    return m;
-  }
-  for (size_t f = 0; f < faces.size(); ++f) {
-    if (f >= 64) return ~uint64_t(0);
-    for (int v : faces[f].verts)
-      if (cand[v]) {
-        m |= uint64_t(1) << f;
-        break;
-      }
-  }
+  for (int k = 0; k < count; ++k) m |= bits[list[k]];
   return m;
+}
+
+// The indices of the vertices whose flag in `cand` is set, in order; their count.
+int candidateList(const std::vector<char>& cand, std::vector<int>& list) {
+  list.resize(cand.size());
+  int n = 0;
+  for (int i = 0; i < static_cast<int>(cand.size()); ++i) {
+    list[n] = i;
+    n += cand[i] != 0;
+  }
+  return n;
 }
 
 // The edges of P with an end in the slab, with their boxes and intervals along n.
@@ -232,17 +233,16 @@ void candidateEdges(const PosedPolyhedron& P, const std::vector<char>& cand,
   emit(out, c1, c2, dist, A.radius, B.radius, featureKey(FeatureKind::EdgeEdge, i, j));
 }
 
-// The vertex contacts: each candidate vertex of A against core B, then of B against core A
-// (a vertex-vertex contact counted once, from A). `cutoff` and `deepest_first` as for
-// closestMasked; vvPartner is scratch of A's vertex count.
-void vertexContacts(const PosedPolyhedron& A, const PosedPolyhedron& B,
-                    const std::vector<char>& candA, const std::vector<char>& candB, uint64_t maskA,
-                    uint64_t maskB, double R, double cutoff, bool deepest_first,
-                    std::vector<int>& vvPartner, std::vector<ContactPoint>& out) {
-  const int nva = static_cast<int>(A.verts.size()), nvb = static_cast<int>(B.verts.size());
-  vvPartner.assign(nva, -1);
-  for (int i = 0; i < nva; ++i) {
-    if (!candA[i]) continue;
+// The vertex contacts: each candidate vertex of A (the nA indices in listA, ascending)
+// against core B, then of B against core A (a vertex-vertex contact counted once, from A).
+// `cutoff` and `deepest_first` as for closestMasked; vvPartner is scratch of A's vertex count.
+void vertexContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, const int* listA, int nA,
+                    const int* listB, int nB, uint64_t maskA, uint64_t maskB, double R,
+                    double cutoff, bool deepest_first, std::vector<int>& vvPartner,
+                    std::vector<ContactPoint>& out) {
+  vvPartner.assign(A.verts.size(), -1);
+  for (int k = 0; k < nA; ++k) {
+    const int i = listA[k];
     Vec3 q;
     int kind = 0, idx = 0;
     const double d = closestMasked(B, A.verts[i], maskB, q, kind, idx, cutoff, deepest_first);
@@ -257,8 +257,8 @@ void vertexContacts(const PosedPolyhedron& A, const PosedPolyhedron& B,
     if (kind == 2) vvPartner[i] = idx;
     emit(out, A.verts[i], q, d, A.radius, B.radius, featureKey(FeatureKind::VertexA, i, 0));
   }
-  for (int j = 0; j < nvb; ++j) {
-    if (!candB[j]) continue;
+  for (int k = 0; k < nB; ++k) {
+    const int j = listB[k];
     Vec3 q;
     int kind = 0, idx = 0;
     const double d = closestMasked(A, B.verts[j], maskA, q, kind, idx, cutoff, deepest_first);
@@ -300,21 +300,38 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
     return 0;
   }
   const double loA = hB - R, hiB = hA + R;
-  S.candA.resize(nva);
-  S.candB.resize(nvb);
-  for (int i = 0; i < nva; ++i) S.candA[i] = S.projA[i] >= loA;
-  for (int j = 0; j < nvb; ++j) S.candB[j] = S.projB[j] <= hiB;
-  const uint64_t maskA = candidateFaces(A, S.candA), maskB = candidateFaces(B, S.candB);
+  // The vertices in the slab, as ascending index lists (branch-free).
+  S.listA.resize(nva);
+  S.listB.resize(nvb);
+  int nA = 0, nB = 0;
+  for (int i = 0; i < nva; ++i) {
+    S.listA[nA] = i;
+    nA += S.projA[i] >= loA;
+  }
+  for (int j = 0; j < nvb; ++j) {
+    S.listB[nB] = j;
+    nB += S.projB[j] <= hiB;
+  }
+  const uint64_t maskA = candidateFaces(A, S.listA.data(), nA);
+  const uint64_t maskB = candidateFaces(B, S.listB.data(), nB);
   // Rejections beyond R are conservative by a margin of 1e-9 R (rounding).
   const double Rm = R * (1 + 1e-9);
 
-  vertexContacts(A, B, S.candA, S.candB, maskA, maskB, R, Rm, true, S.vvPartner, out);
+  vertexContacts(A, B, S.listA.data(), nA, S.listB.data(), nB, maskA, maskB, R, Rm, true,
+                 S.vvPartner, out);
   // Edge-edge pairs with interior closest points.
   if (reuse) {
+    // An edge in contact has an end in the slab (its closest point lies within R of core B
+    // along n, so above loA; B's likewise): pairs with an edge wholly outside the slab, by
+    // more than 1e-9 R to spare for rounding, are skipped.
+    const double loAm = loA - 1e-9 * R, hiBm = hiB + 1e-9 * R;
     for (int k = 0; k < reuse->count; ++k) {
       const int i = static_cast<int>(reuse->pairs[k] >> 16), j = reuse->pairs[k] & 0xFFFF;
       const PolyEdge& ea = A.core->edges()[i];
       const PolyEdge& eb = B.core->edges()[j];
+      if ((std::max(S.projA[ea.a], S.projA[ea.b]) < loAm) |
+          (std::min(S.projB[eb.a], S.projB[eb.b]) > hiBm))
+        continue;
       const Vec3 d1 = A.verts[ea.b] - A.verts[ea.a], d2 = B.verts[eb.b] - B.verts[eb.a];
       edgeEdge(A, B, R, i, A.verts[ea.a], d1, d1.squaredNorm(), j, B.verts[eb.a], d2,
                d2.squaredNorm(), out);
@@ -326,6 +343,8 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
   // be that close (a margin of 1e-9 R keeps the rejection conservative under rounding); the
   // rest get the closest-point test.
   const double L = fresh ? kShortlistMargin : 0.0;
+  S.candA.resize(nva);
+  S.candB.resize(nvb);
   if (fresh) {
     fresh->pairs.clear();
     double g = kInf;  // the nearest excluded vertex, beyond R
@@ -338,6 +357,9 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
       if (!S.candB[j]) g = std::min(g, S.projB[j] - hiB);
     }
     fresh->valid_for = g;
+  } else {
+    for (int i = 0; i < nva; ++i) S.candA[i] = S.projA[i] >= loA;
+    for (int j = 0; j < nvb; ++j) S.candB[j] = S.projB[j] <= hiB;
   }
   candidateEdges(A, S.candA, S.projA, S.edgesA);
   candidateEdges(B, S.candB, S.projB, S.edgesB);
@@ -379,10 +401,14 @@ int roundedPairContactsReference(const PosedPolyhedron& A, const PosedPolyhedron
   std::vector<char> candA(nva), candB(nvb);
   for (int i = 0; i < nva; ++i) candA[i] = !slab || A.verts[i].dot(n) >= loA;
   for (int i = 0; i < nvb; ++i) candB[i] = !slab || B.verts[i].dot(n) <= hiB;
-  const uint64_t maskA = candidateFaces(A, candA), maskB = candidateFaces(B, candB);
+  std::vector<int> listA, listB;
+  const int nA = candidateList(candA, listA), nB = candidateList(candB, listB);
+  const uint64_t maskA = candidateFaces(A, listA.data(), nA);
+  const uint64_t maskB = candidateFaces(B, listB.data(), nB);
 
   std::vector<int> vvPartner;
-  vertexContacts(A, B, candA, candB, maskA, maskB, R, kInf, false, vvPartner, out);
+  vertexContacts(A, B, listA.data(), nA, listB.data(), nB, maskA, maskB, R, kInf, false, vvPartner,
+                 out);
   // Edge-edge pairs with interior closest points.
   const auto& ea = A.core->edges();
   const auto& eb = B.core->edges();

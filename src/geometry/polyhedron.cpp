@@ -37,13 +37,6 @@ void ConvexPolyhedron::build() {
   if (!verts_.empty()) centroid_ /= static_cast<double>(verts_.size());
   vertexBound_ = 0;
   for (const Vec3& v : verts_) vertexBound_ = std::max(vertexBound_, (v - centroid_).norm());
-  faceVertexBits_.clear();
-  if (verts_.size() <= 64)
-    for (const PolyFace& f : faces_) {
-      uint64_t bits = 0;
-      for (int v : f.verts) bits |= uint64_t(1) << v;
-      faceVertexBits_.push_back(bits);
-    }
   edges_.clear();
   std::map<std::pair<int, int>, int> half;  // directed edge -> face
   for (int fi = 0; fi < static_cast<int>(faces_.size()); ++fi) {
@@ -93,6 +86,12 @@ void ConvexPolyhedron::build() {
       return std::atan2(na.dot(w), na.dot(u)) < std::atan2(nb.dot(w), nb.dot(u));
     });
     vertFaces_[v] = std::move(fs);
+  }
+  vertexFaceBits_.clear();
+  if (faces_.size() <= 64) {
+    vertexFaceBits_.assign(verts_.size(), 0);
+    for (int fi = 0; fi < static_cast<int>(faces_.size()); ++fi)
+      for (int v : faces_[fi].verts) vertexFaceBits_[v] |= uint64_t(1) << fi;
   }
 }
 

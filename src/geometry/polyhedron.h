@@ -35,8 +35,8 @@ class ConvexPolyhedron {
   // Edge index of the k-th boundary edge (verts[k] -> verts[k+1]) of face f.
   const std::vector<int>& faceEdges(int f) const { return faceEdges_[f]; }
   int maxFaceVertices() const;
-  // Bit v set for each vertex v of face f (cores of at most 64 vertices; empty beyond).
-  const std::vector<uint64_t>& faceVertexBits() const { return faceVertexBits_; }
+  // Bit f set for each face f around vertex v (cores of at most 64 faces; empty beyond).
+  const std::vector<uint64_t>& vertexFaceBits() const { return vertexFaceBits_; }
 
   // Rigid transform of every vertex: x -> R x + t (rebuilds normals and offsets).
   ConvexPolyhedron transformed(const Mat3& R, const Vec3& t) const;
@@ -58,7 +58,7 @@ class ConvexPolyhedron {
   std::vector<PolyEdge> edges_;
   std::vector<std::vector<int>> vertFaces_;
   std::vector<std::vector<int>> faceEdges_;
-  std::vector<uint64_t> faceVertexBits_;
+  std::vector<uint64_t> vertexFaceBits_;
   Vec3 centroid_ = Vec3::Zero();
   double vertexBound_ = 0;
   friend ConvexPolyhedron flatPolygon(const std::vector<Vec3>& corners);
