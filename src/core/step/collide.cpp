@@ -384,6 +384,41 @@ void copyPair(const Workspace& ws, ContactPair cp, std::vector<ContactPair>& pai
   pairs.push_back(cp);
 }
 
+// Removes the pairs k with drop[k] set, and their points, keeping the others' order: in
+// place when each pair's points follow the previous pair's (as the detection lays them out),
+// else by copying.
+void removePairs(Workspace& ws, const std::vector<char>& drop) {
+  bool laid_out = true;
+  for (size_t k = 0, next = 0; k < ws.pairs.size() && laid_out; ++k) {
+    laid_out = ws.pairs[k].first == static_cast<int>(next);
+    next += ws.pairs[k].count;
+  }
+  if (!laid_out) {
+    std::vector<ContactPair> pairs;
+    std::vector<ContactPoint> points;
+    for (size_t k = 0; k < ws.pairs.size(); ++k)
+      if (!drop[k]) copyPair(ws, ws.pairs[k], pairs, points);
+    ws.pairs.swap(pairs);
+    ws.points.swap(points);
+    return;
+  }
+  size_t wp = 0;
+  int wq = 0;
+  for (size_t k = 0; k < ws.pairs.size(); ++k) {
+    if (drop[k]) continue;
+    ContactPair cp = ws.pairs[k];
+    if (cp.first != wq) {  // wq < cp.first: the copy runs forward over what was dropped
+      std::copy(ws.points.begin() + cp.first, ws.points.begin() + cp.first + cp.count,
+                ws.points.begin() + wq);
+      cp.first = wq;
+    }
+    wq += cp.count;
+    ws.pairs[wp++] = cp;
+  }
+  ws.pairs.resize(wp);
+  ws.points.resize(wq);
+}
+
 // Spheres (and discs) against mesh walls. Each triangle is a body of its own, so a sphere on
 // an edge or a vertex that triangles share touches each of them at the same point, and a
 // sphere over one triangle near its edge also touches the neighbour's edge, at a slant: forces
@@ -410,7 +445,8 @@ void meshContacts(const Model& model, const State& state, Workspace& ws) {
     double depth;
     bool keep;
   };
-  std::vector<Hit> hits;
+  thread_local std::vector<Hit> hits;  // per-thread scratch: no allocation per step
+  hits.clear();
   for (size_t k = 0; k < ws.pairs.size(); ++k) {
     const ContactPair& cp = ws.pairs[k];
     int sphere = cp.a, tri = cp.b;
@@ -468,7 +504,8 @@ void meshContacts(const Model& model, const State& state, Workspace& ws) {
   }
   if (hits.empty()) return;
   // One contact per point and normal, per sphere and mesh.
-  std::vector<size_t> order(hits.size());
+  thread_local std::vector<size_t> order;
+  order.resize(hits.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) {
     return std::tie(hits[x].sphere, hits[x].mesh) < std::tie(hits[y].sphere, hits[y].mesh);
@@ -502,17 +539,13 @@ void meshContacts(const Model& model, const State& state, Workspace& ws) {
       }
     }
   }
-  std::vector<char> drop(ws.pairs.size(), 0);
+  thread_local std::vector<char> drop;
+  drop.assign(ws.pairs.size(), 0);
   bool any = false;
   for (const Hit& h : hits)
     if (!h.keep) drop[h.pair] = 1, any = true;
   if (!any) return;
-  std::vector<ContactPair> pairs;
-  std::vector<ContactPoint> points;
-  for (size_t k = 0; k < ws.pairs.size(); ++k)
-    if (!drop[k]) copyPair(ws, ws.pairs[k], pairs, points);
-  ws.pairs.swap(pairs);
-  ws.points.swap(points);
+  removePairs(ws, drop);
 }
 
 // Polyhedra against mesh walls. To a die, each triangle is a wall of its own: resting across
@@ -555,7 +588,8 @@ void meshPolyhedra(const Model& model, const State& state, Workspace& ws) {
     hits.push_back({k, cp.a, model.facets[f].mesh, n, n.dot(state.x[cp.b]), deep.depth, face, -1});
   }
   if (hits.size() < 2) return;
-  std::vector<size_t> order(hits.size());
+  thread_local std::vector<size_t> order;
+  order.resize(hits.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   // By particle and mesh, the deepest first (then pair order).
   std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) {
