@@ -10,7 +10,8 @@
 # scenes/slice_hopper_60_dice.toml (seed 1); without --packing the first binary makes one
 # (fill and settle, a minute or two). Printed per binary: the instructions per step of the
 # whole step and of its stages (collision, contact forces, drift), a digest of the final
-# state (the same bits: the same answers), and the ratio of each to the first binary's. Needs valgrind (scripts/install-deps.sh installs it).
+# state (the same bits: the same answers), and the ratio of each to the first binary's.
+# Needs valgrind (scripts/install-deps.sh installs it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 packing="" seconds=0.01 bins=()
@@ -18,7 +19,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --packing) packing="$2"; shift 2 ;;
     --seconds) seconds="$2"; shift 2 ;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     *) bins+=("$1"); shift ;;
   esac
 done
