@@ -324,17 +324,27 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
     // An edge in contact has an end in the slab (its closest point lies within R of core B
     // along n, so above loA; B's likewise): pairs with an edge wholly outside the slab, by
     // more than 1e-9 R to spare for rounding, are skipped.
+    // The list runs by A's edge, then B's: A's edge is looked at once for its run of pairs.
     const double loAm = loA - 1e-9 * R, hiBm = hiB + 1e-9 * R;
+    int last = -1;
+    bool outsideA = false;
+    Vec3 p1 = Vec3::Zero(), d1 = Vec3::Zero();
+    double a1 = 0;
     for (int k = 0; k < reuse->count; ++k) {
       const int i = static_cast<int>(reuse->pairs[k] >> 16), j = reuse->pairs[k] & 0xFFFF;
-      const PolyEdge& ea = A.core->edges()[i];
+      if (i != last) {
+        last = i;
+        const PolyEdge& ea = A.core->edges()[i];
+        outsideA = std::max(S.projA[ea.a], S.projA[ea.b]) < loAm;
+        p1 = A.verts[ea.a];
+        d1 = A.verts[ea.b] - p1;
+        a1 = d1.squaredNorm();
+      }
+      if (outsideA) continue;
       const PolyEdge& eb = B.core->edges()[j];
-      if ((std::max(S.projA[ea.a], S.projA[ea.b]) < loAm) |
-          (std::min(S.projB[eb.a], S.projB[eb.b]) > hiBm))
-        continue;
-      const Vec3 d1 = A.verts[ea.b] - A.verts[ea.a], d2 = B.verts[eb.b] - B.verts[eb.a];
-      edgeEdge(A, B, R, i, A.verts[ea.a], d1, d1.squaredNorm(), j, B.verts[eb.a], d2,
-               d2.squaredNorm(), out);
+      if (std::min(S.projB[eb.a], S.projB[eb.b]) > hiBm) continue;
+      const Vec3 d2 = B.verts[eb.b] - B.verts[eb.a];
+      edgeEdge(A, B, R, i, p1, d1, a1, j, B.verts[eb.a], d2, d2.squaredNorm(), out);
     }
     return static_cast<int>(out.size() - start);
   }
