@@ -51,6 +51,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -165,7 +166,7 @@ def study(spec_path, out, chart):
         if r["cpu_s_per_run"] is None:
             continue
         ax[0].errorbar(r["cpu_s_per_run"] / 3600, r["flow_kg_s"], yerr=r["flow_se_kg_s"] or 0,
-                       fmt="o", capsize=3, label=f"{r['label']} ({r['runs']} runs, "
+                       fmt="o", capsize=3, label=f"{r['label']} ({r['runs']} run{'s' if r['runs'] != 1 else ''}, "
                        f"{r['blocked']} blocked)")
         ax[0].plot([r["cpu_s_per_run"] / 3600] * len(r["_flows"]), r["_flows"], ".", color="0.5")
         if r["flow_vs_reference"] is not None and r is not ref:
@@ -174,8 +175,12 @@ def study(spec_path, out, chart):
                            label=r["label"])
     costs = [r["cpu_s_per_run"] for r in rows if r["cpu_s_per_run"]]
     if costs and max(costs) > 5 * min(costs):  # a log axis only over a wide range of costs
-        ax[0].set_xscale("log")
-        ax[1].set_xscale("log")
+        hours = matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")
+        for a in ax:  # every decade's 2 and 5 labelled too: the costs span one or two decades
+            a.set_xscale("log")
+            a.xaxis.set_major_formatter(hours)
+            a.xaxis.set_minor_locator(matplotlib.ticker.LogLocator(subs=(2, 5)))
+            a.xaxis.set_minor_formatter(hours)
     ax[0].set_xlabel("CPU time per run (h)")
     ax[0].set_ylabel("flow rate (kg/s): mean +- standard error, and each run")
     ax[0].legend(fontsize=8)
