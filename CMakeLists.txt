@@ -204,7 +204,8 @@ if(FACET_BUILD_TESTS)
     tests/main.cpp
     ${FACET_TEST_SOURCES}
   )
-  target_link_libraries(facet_tests PRIVATE facet_scene facet_bench Catch2::Catch2 PkgConfig::BULLET)
+  target_link_libraries(facet_tests PRIVATE facet_scene facet_bench Catch2::Catch2 PkgConfig::BULLET
+                                            OpenMP::OpenMP_CXX)
   if(FACET_RENDER)
     target_link_libraries(facet_tests PRIVATE facet_render)
   endif()

@@ -10,6 +10,7 @@
 
 #include "bench/scenarios.h"
 #include "collision/exact_manifold.h"
+#include "core/parallel.h"
 #include "core/simulator.h"
 #include "core/state.h"
 #include "run/runner.h"
@@ -190,4 +191,42 @@ TEST_CASE("a heap in contact is the same bits whatever the thread count (1 to 3)
   CHECK(one.second > 200);  // contact points in the last step
   CHECK(one.first == two.first);
   CHECK(one.first == three.first);
+}
+
+TEST_CASE(
+    "parallel blocks cover a loop in order wherever their bounds fall, and the bounds "
+    "move towards equal times per block",
+    "[threads]") {
+  // Items of the second half cost eight times those of the first: equal blocks would keep
+  // the first thread waiting for most of each call; equal times put about 72 % of the items
+  // in the first block (200 cheap ones and 88 of the dear ones).
+  const size_t n = 400;
+  auto work = [](size_t i) {
+    volatile double x = 0;
+    const int turns = i < 200 ? 2000 : 16000;
+    for (int k = 0; k < turns; ++k) x = x + 1e-9 * k;
+  };
+  std::vector<double> share;
+  for (int call = 0; call < 12; ++call) {
+    std::vector<int> seen(n, 0);
+    std::vector<std::pair<size_t, size_t>> range(2, {0, 0});
+    int blocks = 0;
+    forBlocks(
+        2, n,
+        [&](size_t begin, size_t end, int k) {
+          range[k] = {begin, end};
+          for (size_t i = begin; i < end; ++i) ++seen[i], work(i);
+        },
+        &blocks, &share);
+    REQUIRE(blocks == 2);
+    CHECK(range[0].first == 0);
+    CHECK(range[0].second == range[1].first);
+    CHECK(range[1].second == n);
+    CHECK(std::count(seen.begin(), seen.end(), 1) == static_cast<long>(n));
+  }
+  REQUIRE(share.size() == 2);
+  CHECK(share[0] + share[1] == Approx(1.0).epsilon(1e-12));
+  std::printf("balanced share of the first block: %.3f (equal times: about 0.72)\n", share[0]);
+  CHECK(share[0] > 0.6);
+  CHECK(share[0] < 0.85);
 }

@@ -79,10 +79,16 @@ struct Workspace {
   // the magnitude of its tangential force (N), for the contact network's output.
   std::vector<double> pair_normal_force, pair_tangential_force;
   CollideCounts counts;  // summed over the steps, for the benchmarks
-  // The parallel loops (core/parallel.h): thread count, and each block's own lists.
+  // The parallel loops (core/parallel.h): thread count, and each block's own lists, a cache
+  // line apiece: two threads appending to lists whose ends share a line would pass that line
+  // between the cores on every append (measured: 40 % more CPU in the manifold on two threads).
   int threads = 1;
-  std::vector<std::vector<ContactPoint>> block_points;
-  std::vector<std::vector<ContactPair>> block_pairs;
+  struct alignas(64) BlockLists {
+    std::vector<ContactPoint> points;
+    std::vector<ContactPair> pairs;
+  };
+  std::vector<BlockLists> blocks;
+  std::vector<double> block_share;  // the manifold's items per block (forBlocks balances them)
 };
 
 }  // namespace facet

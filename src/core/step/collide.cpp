@@ -179,30 +179,30 @@ void validatePair(const Model& model, const State& state, Workspace& ws, int a, 
 
 // Runs detect(t, points, pairs) for t in [0, n) in parallel blocks, each appending to its
 // own lists, then appends the blocks' lists to ws.points and ws.pairs in block order: the
-// order of the serial loop.
+// order of the serial loop. The blocks' bounds follow the pairs' measured costs
+// (core/parallel.h).
 template <class Detect>
 void inBlocks(Workspace& ws, int threads, size_t n, Detect&& detect) {
   if (threads <= 1) {  // straight into the lists
     for (size_t t = 0; t < n; ++t) detect(t, ws.points, ws.pairs);
     return;
   }
-  if (ws.block_points.size() < static_cast<size_t>(ws.threads)) {
-    ws.block_points.resize(ws.threads);
-    ws.block_pairs.resize(ws.threads);
-  }
+  if (ws.blocks.size() < static_cast<size_t>(ws.threads)) ws.blocks.resize(ws.threads);
   int blocks = 1;
   forBlocks(
       threads, n,
       [&](size_t begin, size_t end, int k) {
-        ws.block_points[k].clear();
-        ws.block_pairs[k].clear();
-        for (size_t t = begin; t < end; ++t) detect(t, ws.block_points[k], ws.block_pairs[k]);
+        Workspace::BlockLists& own = ws.blocks[k];
+        own.points.clear();
+        own.pairs.clear();
+        for (size_t t = begin; t < end; ++t) detect(t, own.points, own.pairs);
       },
-      &blocks);
+      &blocks, &ws.block_share);
   for (int k = 0; k < blocks; ++k) {
     const int offset = static_cast<int>(ws.points.size());
-    ws.points.insert(ws.points.end(), ws.block_points[k].begin(), ws.block_points[k].end());
-    for (ContactPair cp : ws.block_pairs[k]) {
+    const Workspace::BlockLists& own = ws.blocks[k];
+    ws.points.insert(ws.points.end(), own.points.begin(), own.points.end());
+    for (ContactPair cp : own.pairs) {
       cp.first += offset;
       ws.pairs.push_back(cp);
     }
