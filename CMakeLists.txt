@@ -42,8 +42,8 @@ pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-# The step's parallel loops (core/parallel.h); OpenMP comes with g++.
-find_package(OpenMP REQUIRED)
+# The step's parallel loops run on a pool of std::threads (core/thread_pool.h).
+find_package(Threads REQUIRED)
 # Convex hulls of particle meshes (geometry/hull.cpp): Qhull's reentrant C library.
 find_package(Qhull REQUIRED CONFIG)
 
@@ -81,6 +81,7 @@ add_library(facet_core STATIC
   src/core/bodies.cpp
   src/core/profile.cpp
   src/core/threads.cpp
+  src/core/thread_pool.cpp
   src/core/workspace.cpp
   src/core/simulator.cpp
   src/core/step/wall_motion.cpp
@@ -92,7 +93,7 @@ add_library(facet_core STATIC
   src/core/step/guards.cpp
 )
 target_include_directories(facet_core PUBLIC src)
-target_link_libraries(facet_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::BULLET OpenMP::OpenMP_CXX
+target_link_libraries(facet_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::BULLET Threads::Threads
                                          Qhull::qhull_r)
 target_compile_options(facet_core PRIVATE ${FACET_WARNINGS})
 
@@ -204,8 +205,7 @@ if(FACET_BUILD_TESTS)
     tests/main.cpp
     ${FACET_TEST_SOURCES}
   )
-  target_link_libraries(facet_tests PRIVATE facet_scene facet_bench Catch2::Catch2 PkgConfig::BULLET
-                                            OpenMP::OpenMP_CXX)
+  target_link_libraries(facet_tests PRIVATE facet_scene facet_bench Catch2::Catch2 PkgConfig::BULLET)
   if(FACET_RENDER)
     target_link_libraries(facet_tests PRIVATE facet_render)
   endif()

@@ -38,7 +38,8 @@ fi
 i=0
 for b in "${bins[@]}"; do
   out="$work/run$i"
-  # GOMP_SPINCOUNT set: facet does not restart itself to set it (valgrind would lose it).
+  # GOMP_SPINCOUNT set: builds before 2026-12-23 (OpenMP) restart themselves to set it
+  # otherwise, and valgrind would lose them.
   GOMP_SPINCOUNT=1000 OMP_NUM_THREADS=1 valgrind --tool=callgrind --callgrind-out-file="$work/cg$i" \
     --toggle-collect='facet::Simulator::step()' "$b" run "$scene" --from "$packing" --quiet \
     --threads 1 --out "$out" --set discharge.max_time="$seconds" --set output.vtk=false \

@@ -1,7 +1,5 @@
 // The facet command line (CLI11): options parsed into each command's arguments
 // (cli/commands.h); no physics here.
-#include <unistd.h>
-
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -13,17 +11,6 @@
 #include "facet_git_commit.h"
 
 namespace {
-
-// OpenMP's threads spin while they wait for the next parallel loop (GNU's default: 300 000
-// turns). With two runs side by side on two cores, each on two threads, the spinning halted
-// both: t = 0.43 s of the main job after 18 s each, against 0.82 s with 1000 turns (and
-// 0.91 s alone at either setting). The runtime reads the setting when it loads, before main,
-// so a run that did not choose one itself starts again once with GOMP_SPINCOUNT=1000.
-void boundOpenMpSpinning(char** argv) {
-  if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;
-  setenv("GOMP_SPINCOUNT", "1000", 1);
-  execv("/proc/self/exe", argv);  // returns only if it failed: then run as we are
-}
 
 // --set KEY=VALUE, any number of times, one value each, in order.
 void addSets(CLI::App* c, std::vector<std::string>& sets) {
@@ -54,7 +41,6 @@ CLI::Validator above(double min, const std::string& what, bool or_equal = false)
 }  // namespace
 
 int main(int argc, char** argv) {
-  boundOpenMpSpinning(argv);
   using namespace facet::cli;
   CLI::App app{
       "facet: DEM of real-shaped particles (dice, spheres) in hoppers.\n"

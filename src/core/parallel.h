@@ -1,15 +1,16 @@
-// The step's parallel loops (OpenMP). A loop over n items is cut into contiguous blocks, one
-// per thread, in order; each block writes only its own slots, and whatever is summed across
-// items is summed afterwards by one thread in item order. So the results are the same bits
-// for any thread count and wherever the blocks' bounds fall. Included by the core's .cpp
-// files only (they are built with OpenMP).
+// The step's parallel loops (on the threads of core/thread_pool.h). A loop over n items is cut into
+// contiguous blocks, one per thread, in order; each block writes only its own slots, and whatever
+// is summed across items is summed afterwards by one thread in item order. So the results are the
+// same bits for any thread count and wherever the blocks' bounds fall. Included by the core's .cpp
+// files only.
 #pragma once
-#include <omp.h>
-
 #include <algorithm>
+#include <chrono>
 #include <cstddef>
 #include <exception>
 #include <vector>
+
+#include "core/thread_pool.h"
 
 namespace facet {
 
@@ -21,7 +22,7 @@ namespace facet {
 // `share`, when given, balances loops whose items differ in cost (a d20 pair of the manifold
 // tests more edges than a d4 pair, and the pairs run in body order): block k gets the
 // fraction share[k] of the items, and after the loop the shares are moved towards what
-// would have made the blocks take equal times, from each block's measured time per item. The
+// would have made the blocks end together, from each block's measured time per item. The
 // blocks stay contiguous, so each thread keeps to much the same items (and their memory) from
 // one call to the next: handing small chunks to whichever thread came free balanced as well
 // but cost 40 % more CPU in the manifold, the chunks' data moving between the cores.
@@ -47,37 +48,50 @@ void forBlocks(int threads, std::size_t n, Fn&& fn, int* blocks = nullptr,
   }
   std::vector<std::exception_ptr> errors(t);
   std::vector<double> seconds(t, 0.0);
-  int used = t;
-#pragma omp parallel num_threads(t)
-  {
-    const int nt = omp_get_num_threads();
-    const int k = omp_get_thread_num();
-    if (k == 0) used = nt;
-    const double start = omp_get_wtime();
-    // Fewer threads than asked for: equal blocks of what there are.
-    const std::size_t begin = nt == t ? bound[k] : n * k / nt;
-    const std::size_t end = nt == t ? bound[k + 1] : n * (k + 1) / nt;
-    try {
-      fn(begin, end, k);
-    } catch (...) {
-      errors[k] = std::current_exception();
-    }
-    seconds[k] = omp_get_wtime() - start;
-  }
-  if (blocks) *blocks = used;
+  // Each block's time runs from the loop's start, not its thread's: a thread that starts
+  // late gets less.
+  using Clock = std::chrono::steady_clock;
+  struct Loop {
+    Fn& fn;
+    const std::vector<std::size_t>& bound;
+    std::vector<std::exception_ptr>& errors;
+    std::vector<double>& seconds;
+    Clock::time_point start;
+  } loop{fn, bound, errors, seconds, Clock::now()};
+  runParallel(
+      t,
+      [](void* ctx, int k) {
+        Loop& l = *static_cast<Loop*>(ctx);
+        try {
+          l.fn(l.bound[k], l.bound[k + 1], k);
+        } catch (...) {
+          l.errors[k] = std::current_exception();
+        }
+        l.seconds[k] = std::chrono::duration<double>(Clock::now() - l.start).count();
+      },
+      &loop);
+  if (blocks) *blocks = t;
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);
-  if (!share || used != t) return;
-  // Items per second of each block; the shares that would have balanced them, half way.
+  if (!share) return;
+  // Items per second of each block; the shares that would have balanced them, half way, and
+  // none below a tenth of an equal share (a thread descheduled for a moment looks slow; a
+  // block left with no items would measure nothing).
   std::vector<double> speed(t);
   double total = 0;
   for (int k = 0; k < t; ++k) {
     const double items = static_cast<double>(bound[k + 1] - bound[k]);
-    if (items < 1 || seconds[k] <= 0) return;  // nothing measured: keep the shares
+    if (items < 1 || seconds[k] <= 0) {  // nothing measured: start again from equal shares
+      share->assign(t, 1.0 / t);
+      return;
+    }
     speed[k] = items / seconds[k];
     total += speed[k];
   }
-  for (int k = 0; k < t; ++k) (*share)[k] = 0.5 * (*share)[k] + 0.5 * speed[k] / total;
+  double sum = 0;
+  for (int k = 0; k < t; ++k)
+    sum += (*share)[k] = std::max(0.1 / t, 0.5 * (*share)[k] + 0.5 * speed[k] / total);
+  for (double& s : *share) s /= sum;
 }
 
 }  // namespace facet

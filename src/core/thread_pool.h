@@ -1,0 +1,16 @@
+// The threads of the step's parallel loops (core/parallel.h): a pool of workers kept for the
+// process, waiting between loops by spinning briefly, then yielding the core to whatever else
+// wants it, and only after a while asleep. The step calls a parallel loop every few hundred
+// microseconds; a worker asleep between them is woken late (tens of microseconds in a VM,
+// measured as 0.033 ms a step, 8 % of the dice scene's), while one that spins without yielding
+// halts runs that share the cores (GNU OpenMP's spinning: README, *Speed*).
+#pragma once
+
+namespace facet {
+
+// Calls job(ctx, k) for k = 0 .. n - 1 at once, k = 0 on the calling thread and the others on
+// the pool's workers (started when first needed). Returns when every call has returned; job
+// must not throw. Not reentrant: job must not call runParallel.
+void runParallel(int n, void (*job)(void* ctx, int k), void* ctx);
+
+}  // namespace facet
