@@ -88,7 +88,8 @@ struct Workspace {
     std::vector<ContactPair> pairs;
   };
   std::vector<BlockLists> blocks;
-  std::vector<double> block_share;  // the manifold's items per block (forBlocks balances them)
+  // The items per block of each parallel loop (forBlocks balances them).
+  std::vector<double> manifold_share, plane_share, pose_share;
 };
 
 }  // namespace facet

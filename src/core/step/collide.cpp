@@ -182,7 +182,7 @@ void validatePair(const Model& model, const State& state, Workspace& ws, int a, 
 // order of the serial loop. The blocks' bounds follow the pairs' measured costs
 // (core/parallel.h).
 template <class Detect>
-void inBlocks(Workspace& ws, int threads, size_t n, Detect&& detect) {
+void inBlocks(Workspace& ws, int threads, size_t n, std::vector<double>& share, Detect&& detect) {
   if (threads <= 1) {  // straight into the lists
     for (size_t t = 0; t < n; ++t) detect(t, ws.points, ws.pairs);
     return;
@@ -197,7 +197,7 @@ void inBlocks(Workspace& ws, int threads, size_t n, Detect&& detect) {
         own.pairs.clear();
         for (size_t t = begin; t < end; ++t) detect(t, own.points, own.pairs);
       },
-      &blocks, &ws.block_share);
+      &blocks, &share);
   for (int k = 0; k < blocks; ++k) {
     const int offset = static_cast<int>(ws.points.size());
     const Workspace::BlockLists& own = ws.blocks[k];
@@ -209,13 +209,17 @@ void inBlocks(Workspace& ws, int threads, size_t n, Detect&& detect) {
   }
 }
 
-// Poses every active polyhedron at the state (static walls were posed once) before the
-// parallel manifold reads them (one thread: in parallel, the stages after would read the
-// poses from the other core's cache, which measured slower on two cores).
+// Poses every active polyhedron at the state (static walls were posed once), in parallel
+// blocks of bodies, before the narrowphase and the manifold read them.
 void poseBodies(const Model& model, const State& state, Workspace& ws) {
-  for (size_t i = 0; i < model.bodies.size(); ++i)
-    if (model.shapes[model.bodies[i].shape].type == ShapeType::Polyhedron && state.active[i])
-      ws.posed(model, state, static_cast<int>(i));
+  forBlocks(
+      ws.threads, model.bodies.size(),
+      [&](size_t begin, size_t end, int) {
+        for (size_t i = begin; i < end; ++i)
+          if (model.shapes[model.bodies[i].shape].type == ShapeType::Polyhedron && state.active[i])
+            ws.posed(model, state, static_cast<int>(i));
+      },
+      nullptr, &ws.pose_share);
 }
 
 // Whether particle p's bounding sphere, widened by `margin` (m), reaches the polyhedron of
@@ -353,7 +357,7 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
     detectPair(model, state, ws, a, b, nullptr, ws.points, ws.pairs);
   }
   // Planes (half-spaces) against every particle: a bounding-sphere test, then the pairs'
-  // contacts (on one thread: a few dot products a pair, less than the join would cost).
+  // contacts, in parallel blocks.
   ws.plane_pairs.clear();
   for (int p : model.planes()) {
     const Body& bp = model.bodies[p];
@@ -367,7 +371,7 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
       ws.plane_pairs.emplace_back(static_cast<int>(i), p);
     }
   }
-  inBlocks(ws, 1, ws.plane_pairs.size(),
+  inBlocks(ws, ws.threads, ws.plane_pairs.size(), ws.plane_share,
            [&](size_t t, std::vector<ContactPoint>& points, std::vector<ContactPair>& pairs) {
              const auto [i, p] = ws.plane_pairs[t];
              detectPair(model, state, ws, i, p, nullptr, points, pairs);
@@ -692,7 +696,7 @@ void manifold(const Model& model, State& state, Workspace& ws) {
     }
   }
   const size_t first_pair = ws.pairs.size();
-  inBlocks(ws, ws.threads, todo.size(),
+  inBlocks(ws, ws.threads, todo.size(), ws.manifold_share,
            [&](size_t t, std::vector<ContactPoint>& points, std::vector<ContactPair>& pairs) {
              const int i = todo[t];
              const int a = pp[i].a, b = pp[i].b;
