@@ -51,6 +51,11 @@ Workspace::Workspace(const Model& model)
   v_pred.assign(n, Vec3::Zero());
   w_pred.assign(n, Vec3::Zero());
   threads = resolveThreads(model.options.threads);
+  bool polyhedra = false;  // particles with poses and plate contacts worth a parallel loop
+  for (const Body& b : model.bodies)
+    polyhedra = polyhedra || (b.mobility == Mobility::Dynamic &&
+                              model.shapes[b.shape].type == ShapeType::Polyhedron);
+  pose_threads = polyhedra ? threads : 1;
   skip_separated = model.options.manifold != ManifoldMethod::Exhaustive;
   travel.assign(n, 0.0);
   travel_x.resize(n);

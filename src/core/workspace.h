@@ -83,6 +83,10 @@ struct Workspace {
   // line apiece: two threads appending to lists whose ends share a line would pass that line
   // between the cores on every append (measured: 40 % more CPU in the manifold on two threads).
   int threads = 1;
+  // The poses' and the plates' loops: on one thread for spheres and discs (nothing to pose,
+  // and a closed form a plate contact; measured slower on two: 0.091 against 0.082 ms a step
+  // in facet bench spheres).
+  int pose_threads = 1;
   struct alignas(64) BlockLists {
     std::vector<ContactPoint> points;
     std::vector<ContactPair> pairs;

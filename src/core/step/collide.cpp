@@ -213,7 +213,7 @@ void inBlocks(Workspace& ws, int threads, size_t n, std::vector<double>& share, 
 // blocks of bodies, before the narrowphase and the manifold read them.
 void poseBodies(const Model& model, const State& state, Workspace& ws) {
   forBlocks(
-      ws.threads, model.bodies.size(),
+      ws.pose_threads, model.bodies.size(),
       [&](size_t begin, size_t end, int) {
         for (size_t i = begin; i < end; ++i)
           if (model.shapes[model.bodies[i].shape].type == ShapeType::Polyhedron && state.active[i])
@@ -371,7 +371,7 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
       ws.plane_pairs.emplace_back(static_cast<int>(i), p);
     }
   }
-  inBlocks(ws, ws.threads, ws.plane_pairs.size(), ws.plane_share,
+  inBlocks(ws, ws.pose_threads, ws.plane_pairs.size(), ws.plane_share,
            [&](size_t t, std::vector<ContactPoint>& points, std::vector<ContactPair>& pairs) {
              const auto [i, p] = ws.plane_pairs[t];
              detectPair(model, state, ws, i, p, nullptr, points, pairs);
