@@ -1,12 +1,16 @@
 // The fast paths of the collide stage give the contacts that full enumeration gives: the
 // coherent manifold (a slab along the pair's last direction), the pairs skipped while they
 // cannot touch yet, and the parallel loops (the same bits on 1 and 2 threads).
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <stdexcept>
 
 #include "bench/scenarios.h"
 #include "collision/exact_manifold.h"
@@ -229,4 +233,43 @@ TEST_CASE(
   std::printf("balanced share of the first block: %.3f (equal times: about 0.72)\n", share[0]);
   CHECK(share[0] > 0.6);
   CHECK(share[0] < 0.85);
+}
+
+TEST_CASE(
+    "a parallel block's exception reaches the caller (the first block's first), and "
+    "the threads serve a forked child",
+    "[threads]") {
+  auto throwing = [](size_t begin, size_t, int k) {
+    if (begin > 0 || k == 0) throw std::runtime_error("block " + std::to_string(k));
+  };
+  try {
+    forBlocks(2, 100, throwing);
+    FAIL("no exception");
+  } catch (const std::runtime_error& e) {
+    CHECK(std::string(e.what()) == "block 0");
+  }
+  // The pool's workers exist in this process only: a child made by fork() (as Python's
+  // multiprocessing makes them) must start its own, not wait for its parent's.
+  std::vector<int> seen(64, 0);
+  forBlocks(2, seen.size(), [&](size_t b, size_t e, int) {
+    for (size_t i = b; i < e; ++i) ++seen[i];
+  });
+  const pid_t child = fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    std::vector<int> got(64, 0);
+    int blocks = 0;
+    forBlocks(
+        2, got.size(),
+        [&](size_t b, size_t e, int) {
+          for (size_t i = b; i < e; ++i) ++got[i];
+        },
+        &blocks);
+    _exit(blocks == 2 && std::count(got.begin(), got.end(), 1) == 64 ? 0 : 1);
+  }
+  int status = 0;
+  REQUIRE(waitpid(child, &status, 0) == child);
+  CHECK(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  CHECK(std::count(seen.begin(), seen.end(), 1) == 64);
 }
