@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <mutex>
+#include <new>
 #include <thread>
 #include <vector>
 
@@ -56,11 +57,18 @@ class Pool {
     if (pid_ != getpid()) {  // a forked child has none of its parent's threads
       new std::vector<std::thread>(std::move(workers_));  // not joinable here: left alone
       workers_.clear();
+      // The parent's workers may have held the lock when it forked: a fresh one.
+      new (&mutex_) std::mutex();
+      new (&wake_) std::condition_variable();
+      sleepers_ = 0;
       pid_ = getpid();
     }
+    // A new worker starts from the last loop published, so that it waits for the next one
+    // (it must not take that one, whose job is gone, for new).
+    const uint64_t last = loop_.load(std::memory_order_relaxed) >> 8;
     while (static_cast<int>(workers_.size()) < n - 1) {
       const int k = static_cast<int>(workers_.size()) + 1;
-      workers_.emplace_back([this, k] { work(k); });
+      workers_.emplace_back([this, k, last] { work(k, last); });
     }
     job_ = job;
     ctx_ = ctx;
@@ -81,8 +89,7 @@ class Pool {
   }
 
  private:
-  void work(int k) {
-    uint64_t seen = 0;  // the generation of the last loop seen
+  void work(int k, uint64_t seen) {  // seen: the generation of the last loop seen
     for (;;) {
       uint64_t word = 0;
       auto fresh = [&] {
