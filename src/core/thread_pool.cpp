@@ -1,6 +1,6 @@
 #include "core/thread_pool.h"
 
-#include <sched.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -25,19 +25,47 @@ inline void cpuRelax() {
 #endif
 }
 
-// Waits until done() holds: a few microseconds of spinning, then sched_yield() (on a core
-// that another program wants, it runs that program) until `patience` is over. Returns false
-// if it gave up.
+// How long a waiting thread spins before it sleeps. With the cores to itself, a step's loops
+// come every few tens to hundreds of microseconds, and a worker that spins through the gaps
+// is never woken late; when another program wants the cores (this process's threads are
+// preempted: its involuntary context switches grow), a spinning thread holds a core that
+// program needs, and a short spin before sleeping covers only the short gaps. Yielding the
+// core instead of sleeping measured worst of all beside other programs (README, *Speed*).
+constexpr auto kSpinAlone = std::chrono::microseconds(300);
+constexpr auto kSpinShared = std::chrono::microseconds(20);
+constexpr auto kLook = std::chrono::milliseconds(100);  // how often the caller looks
+std::atomic<int64_t> spin_ns{std::chrono::nanoseconds(kSpinShared).count()};
+
+// Every kLook, from the caller's thread: the spin for the next kLook, long unless this
+// process was preempted more than a few times in the last one.
+void chooseSpin() {
+  static Clock::time_point next = Clock::now();
+  static long last = -1;
+  const Clock::time_point now = Clock::now();
+  if (now < next) return;
+  next = now + kLook;
+  rusage u;
+  if (getrusage(RUSAGE_SELF, &u) != 0) return;
+  const bool alone = last >= 0 && u.ru_nivcsw - last <= 3;
+  last = u.ru_nivcsw;
+  spin_ns.store(std::chrono::nanoseconds(alone ? kSpinAlone : kSpinShared).count(),
+                std::memory_order_relaxed);
+}
+
+// Spins until done() holds or the spin has passed; whether it holds.
 template <class Done>
-bool politeWait(Done&& done, Clock::duration patience) {
-  for (int i = 0; i < 1000; ++i) {
+bool spinFor(Done&& done) {
+  for (int i = 0; i < 64; ++i) {
     if (done()) return true;
     cpuRelax();
   }
-  const Clock::time_point until = Clock::now() + patience;
+  const Clock::time_point until =
+      Clock::now() + std::chrono::nanoseconds(spin_ns.load(std::memory_order_relaxed));
   while (Clock::now() < until) {
-    if (done()) return true;
-    sched_yield();
+    for (int i = 0; i < 64; ++i) {
+      if (done()) return true;
+      cpuRelax();
+    }
   }
   return done();
 }
@@ -60,7 +88,9 @@ class Pool {
       // The parent's workers may have held the lock when it forked: a fresh one.
       new (&mutex_) std::mutex();
       new (&wake_) std::condition_variable();
+      new (&done_) std::condition_variable();
       sleepers_ = 0;
+      caller_waits_ = false;
       pid_ = getpid();
     }
     // A new worker starts from the last loop published, so that it waits for the next one
@@ -70,6 +100,7 @@ class Pool {
       const int k = static_cast<int>(workers_.size()) + 1;
       workers_.emplace_back([this, k, last] { work(k, last); });
     }
+    chooseSpin();
     job_ = job;
     ctx_ = ctx;
     pending_.store(n - 1, std::memory_order_relaxed);
@@ -81,10 +112,13 @@ class Pool {
       if (sleepers_ > 0) wake_.notify_all();
     }
     job(ctx, 0);
-    // The others finish about when this one does (the loops balance their blocks): wait
-    // without sleeping.
-    while (!politeWait([&] { return pending_.load(std::memory_order_acquire) == 0; },
-                       std::chrono::hours(1))) {
+    // The others finish about when this one does (the loops balance their blocks).
+    auto finished = [&] { return pending_.load(std::memory_order_acquire) == 0; };
+    if (!spinFor(finished)) {
+      std::unique_lock<std::mutex> lock(mutex_);
+      caller_waits_ = true;
+      done_.wait(lock, finished);
+      caller_waits_ = false;
     }
   }
 
@@ -96,8 +130,7 @@ class Pool {
         word = loop_.load(std::memory_order_acquire);
         return (word >> 8) != seen;
       };
-      // Between the step's loops: a few milliseconds at most; longer, sleep.
-      if (!politeWait(fresh, std::chrono::milliseconds(5))) {
+      if (!spinFor(fresh)) {
         std::unique_lock<std::mutex> lock(mutex_);
         ++sleepers_;
         wake_.wait(lock, [&] { return stop_ || fresh(); });
@@ -107,7 +140,10 @@ class Pool {
       seen = word >> 8;
       if (k < static_cast<int>(word & 0xFF)) {
         job_(ctx_, k);
-        pending_.fetch_sub(1, std::memory_order_acq_rel);
+        if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {  // the last one
+          std::lock_guard<std::mutex> lock(mutex_);
+          if (caller_waits_) done_.notify_one();
+        }
       }
     }
   }
@@ -119,8 +155,9 @@ class Pool {
   alignas(64) void (*job_)(void*, int) = nullptr;
   void* ctx_ = nullptr;
   std::mutex mutex_;
-  std::condition_variable wake_;
+  std::condition_variable wake_, done_;  // workers wait on wake_, the caller on done_
   int sleepers_ = 0;
+  bool caller_waits_ = false;
   bool stop_ = false;
   std::vector<std::thread> workers_;
   pid_t pid_ = getpid();

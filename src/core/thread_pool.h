@@ -1,9 +1,9 @@
 // The threads of the step's parallel loops (core/parallel.h): a pool of workers kept for the
-// process, waiting between loops by spinning briefly, then yielding the core to whatever else
-// wants it, and only after a while asleep. The step calls a parallel loop every few hundred
-// microseconds; a worker asleep between them is woken late (tens of microseconds in a VM,
-// measured as 0.033 ms a step, 8 % of the dice scene's), while one that spins without yielding
-// halts runs that share the cores (GNU OpenMP's spinning: README, *Speed*).
+// process. A waiting thread spins for up to 20 us, then sleeps: the step calls a parallel
+// loop every few tens to hundreds of microseconds, and a worker asleep between them is woken
+// late (tens of microseconds in a VM, measured as 0.033 ms a step, 8 % of the dice scene's),
+// while one that spins long, or keeps yielding its core, halts runs that share the cores
+// (README, *Speed*).
 #pragma once
 
 namespace facet {
