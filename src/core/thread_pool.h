@@ -10,7 +10,8 @@ namespace facet {
 
 // Calls job(ctx, k) for k = 0 .. n - 1 at once, k = 0 on the calling thread and the others on
 // the pool's workers (started when first needed). Returns when every call has returned; job
-// must not throw. Not reentrant: job must not call runParallel.
+// must not throw. One caller at a time (the pool is the process's), and not reentrant: job
+// must not call runParallel.
 void runParallel(int n, void (*job)(void* ctx, int k), void* ctx);
 
 }  // namespace facet
