@@ -38,16 +38,21 @@ void forBlocks(int threads, std::size_t n, Fn&& fn, int* blocks = nullptr,
     return;
   }
   if (share && share->size() != static_cast<std::size_t>(t)) share->assign(t, 1.0 / t);
+  // The loop's bookkeeping, kept per calling thread: the step runs three loops a step, and
+  // four allocations each would be work for nothing.
+  thread_local std::vector<std::size_t> bound;
+  thread_local std::vector<std::exception_ptr> errors;
+  thread_local std::vector<double> seconds, speed;
   // Block k is [bound[k], bound[k + 1]).
-  std::vector<std::size_t> bound(t + 1, n);
+  bound.assign(t + 1, n);
   bound[0] = 0;
   double cum = 0;
   for (int k = 1; k < t; ++k) {
     cum += share ? (*share)[k - 1] : 1.0 / t;
     bound[k] = std::min(n, std::max(bound[k - 1], static_cast<std::size_t>(cum * n + 0.5)));
   }
-  std::vector<std::exception_ptr> errors(t);
-  std::vector<double> seconds(t, 0.0);
+  errors.assign(t, nullptr);
+  seconds.assign(t, 0.0);
   // Each block's time runs from the loop's start, not its thread's: a thread that starts
   // late gets less.
   using Clock = std::chrono::steady_clock;
@@ -71,13 +76,17 @@ void forBlocks(int threads, std::size_t n, Fn&& fn, int* blocks = nullptr,
       },
       &loop);
   if (blocks) *blocks = t;
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
+  for (std::exception_ptr& e : errors)
+    if (e) {
+      const std::exception_ptr first = e;
+      errors.assign(t, nullptr);  // not kept alive until the next loop
+      std::rethrow_exception(first);
+    }
   if (!share) return;
   // Items per second of each block; the shares that would have balanced them, half way, and
   // none below a tenth of an equal share (a thread descheduled for a moment looks slow; a
   // block left with no items would measure nothing).
-  std::vector<double> speed(t);
+  speed.assign(t, 0.0);
   double total = 0;
   for (int k = 0; k < t; ++k) {
     const double items = static_cast<double>(bound[k + 1] - bound[k]);
