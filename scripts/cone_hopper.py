@@ -11,8 +11,11 @@ With --study (scenes/studies/cone_hopper_modulus.toml or _tessellation.toml): th
 study's archive (summary.json, cpu_time_s, bodies.csv), per setting over its seeds: the flow
 rate (mean and standard error), the mean diameter of the particles leaving in each quarter
 of those that left, their mean speed crossing the orifice plane, the blocked runs, and the
-CPU time; each against the reference setting where its runs are done. Writes PREFIX.csv and
-PREFIX.png (the flow rate's difference from the reference against CPU time).
+CPU time; each against the reference setting where its runs are done. A run's flow rate
+counts only if at least `min_particles_out` particles (the spec's key, default 20) left
+before it ended: a run that blocked after a handful has no rate (the 20-80 % slope of five
+points is not one); the csv's `flow_runs` says how many rates each mean has. Writes
+PREFIX.csv and PREFIX.png (the flow rate's difference from the reference against CPU time).
 
 RUN_DIR is a `facet run` output folder of the scene (summary.json, discharge.csv,
 bodies.csv, and snapshots/ for the in-hopper measures: the scene's snapshot_interval).
@@ -111,6 +114,9 @@ def study(spec_path, out, chart):
         spec = tomllib.load(f)
     archive = os.path.join(os.path.dirname(os.path.abspath(spec_path)), spec["archive"])
     seeds = spec["seeds"] if isinstance(spec["seeds"], list) else list(range(1, spec["seeds"] + 1))
+    min_out = spec.get("min_particles_out", 20)
+    if not isinstance(min_out, int) or min_out < 2:
+        fail(f"{spec_path}: min_particles_out = {min_out!r}: expected a whole number of 2 or more")
     rows = []
     for s in spec["setting"]:
         runs = []
@@ -131,12 +137,15 @@ def study(spec_path, out, chart):
                 for k, part in enumerate(np.array_split(d_left, 4)):
                     quarters[k] = 1e3 * float(np.mean(part)) if len(part) else None
                 speed = float(np.mean(np.linalg.norm(B["v"][left], axis=1)))
-            runs.append({"seed": seed, "flow": sm.get("flow_rate_kg_per_s"), "cpu": cpu,
+            out_count = sm.get("particles_discharged", 0)
+            flow = sm.get("flow_rate_kg_per_s") if out_count >= min_out else None
+            runs.append({"seed": seed, "flow": flow, "cpu": cpu, "out": out_count,
                          "blocked": sm.get("status") == "blocked",
                          "fraction": sm.get("fraction_discharged"), "quarters": quarters,
                          "speed": speed, "dt": sm.get("dt_s")})
         row = {"label": s["label"], "x": s.get("x", ""), "runs": len(runs),
-               "blocked": sum(r["blocked"] for r in runs)}
+               "blocked": sum(r["blocked"] for r in runs),
+               "flow_runs": sum(r["flow"] is not None for r in runs)}
         row["flow_kg_s"], row["flow_se_kg_s"] = mean_se([r["flow"] for r in runs])
         row["fraction_out"], _ = mean_se([r["fraction"] for r in runs])
         row["crossing_speed_m_s"], row["crossing_speed_se_m_s"] = mean_se([r["speed"] for r in runs])
@@ -144,7 +153,7 @@ def study(spec_path, out, chart):
             row[f"leaving_diameter_q{k + 1}_mm"], _ = mean_se([r["quarters"][k] for r in runs])
         row["cpu_s_per_run"], _ = mean_se([r["cpu"] for r in runs])
         row["dt_s"] = runs[0]["dt"] if runs else None
-        row["_flows"] = [r["flow"] for r in runs]
+        row["_flows"] = [r["flow"] for r in runs if r["flow"] is not None]
         rows.append(row)
     ref = next((r for r in rows if r["label"] == spec["reference"]), None)
     for r in rows:
@@ -162,17 +171,20 @@ def study(spec_path, out, chart):
             w.writerow({k: ("" if r[k] is None else r[k]) for k in keys})
     os.replace(out + ".csv.partial", out + ".csv")
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
-    for r in rows:
+    for i, r in enumerate(rows):
         if r["cpu_s_per_run"] is None:
             continue
+        colour = f"C{i}"  # one colour per setting, in both panels
         ax[0].errorbar(r["cpu_s_per_run"] / 3600, r["flow_kg_s"], yerr=r["flow_se_kg_s"] or 0,
-                       fmt="o", capsize=3, label=f"{r['label']} ({r['runs']} run{'s' if r['runs'] != 1 else ''}, "
-                       f"{r['blocked']} blocked)")
+                       fmt="o", capsize=3, color=colour, label=f"{r['label']} ({r['runs']} run{'s' if r['runs'] != 1 else ''}, "
+                       f"{r['blocked']} blocked"
+                       + (f", {r['runs'] - r['flow_runs']} with under {min_out} out: no rate"
+                          if r["flow_runs"] < r["runs"] else "") + ")")
         ax[0].plot([r["cpu_s_per_run"] / 3600] * len(r["_flows"]), r["_flows"], ".", color="0.5")
         if r["flow_vs_reference"] is not None and r is not ref:
             ax[1].errorbar(r["cpu_s_per_run"] / 3600, 100 * r["flow_vs_reference"],
                            yerr=100 * r["flow_vs_reference_se"], fmt="o", capsize=3,
-                           label=r["label"])
+                           color=colour, label=r["label"])
     costs = [r["cpu_s_per_run"] for r in rows if r["cpu_s_per_run"]]
     if costs and max(costs) > 5 * min(costs):  # a log axis only over a wide range of costs
         hours = matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")
@@ -197,7 +209,7 @@ def study(spec_path, out, chart):
     fig.savefig(chart + ".png", dpi=110)
     plt.close(fig)
     for r in rows:
-        print(f"  {r['label']:<22} {r['runs']} runs ({r['blocked']} blocked): flow "
+        print(f"  {r['label']:<22} {r['runs']} runs ({r['blocked']} blocked, {r['flow_runs']} with a rate): flow "
               f"{r['flow_kg_s']} +- {r['flow_se_kg_s']} kg/s, vs reference "
               f"{r['flow_vs_reference']}, CPU {r['cpu_s_per_run']} s a run")
     print(f"cone_hopper: wrote {out}.csv and {chart}.png")
