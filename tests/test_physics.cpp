@@ -1,9 +1,13 @@
 // Closed-form single-body physics: inclines, rolling, rolling resistance, dice at rest,
 // a rising incline, cohesion, energy with e = 1, determinism.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
 
 #include "bench/scenarios.h"
 #include "core/simulator.h"
@@ -336,6 +340,27 @@ TEST_CASE("a run restarted from its snapshot continues bit for bit", "[physics]"
   resumed.restore(readSnapshot(path, m, info));
   CHECK(stateHash(resumed.state()) == stateHash(halves.state()));
   REQUIRE(resumed.state().contact_normal.size() == halves.state().contact_normal.size());
+  // Files written before 2026-12-24 list their springs in a hash table's order: the same
+  // file with its springs reversed reads back to the same state (the table sorted by key).
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  size_t at = 0;
+  while (at < lines.size() && lines[at].rfind("springs ", 0) != 0) ++at;
+  REQUIRE(at < lines.size());
+  const size_t count = std::stoul(lines[at].substr(8));
+  REQUIRE(count > 10);
+  const auto begin = lines.begin() + static_cast<std::ptrdiff_t>(at + 2);  // after the comment
+  std::reverse(begin, begin + static_cast<std::ptrdiff_t>(count));
+  const std::string shuffled = std::string(FACET_SCRATCH_DIR) + "/restart_unsorted.facet";
+  {
+    std::ofstream out(shuffled);
+    for (const std::string& l : lines) out << l << "\n";
+  }
+  const State reread = readSnapshot(shuffled, m, info);
+  CHECK(stateHash(reread) == stateHash(halves.state()));
+  CHECK(std::is_sorted(reread.history.begin(), reread.history.end(),
+                       [](const SpringEntry& x, const SpringEntry& y) { return x.key < y.key; }));
   for (int k = 0; k < 6000; ++k) straight.step(), resumed.step();
   CHECK(straight.contactPoints().size() > 20);
   CHECK(stateHash(resumed.state()) == stateHash(straight.state()));

@@ -19,13 +19,10 @@ uint64_t stateHash(const State& s) {
     f.vec(s.L[i]);
     f.bytes(&s.active[i], 1);
   }
-  std::vector<uint64_t> keys;
-  for (const auto& kv : s.history) keys.push_back(kv.first);
-  std::sort(keys.begin(), keys.end());
-  for (uint64_t k : keys) {
-    f.bytes(&k, sizeof k);
-    f.vec(s.history.at(k).tangential);
-    f.vec(s.history.at(k).rolling);
+  for (const SpringEntry& e : s.history) {  // in key order
+    f.bytes(&e.key, sizeof e.key);
+    f.vec(e.spring.tangential);
+    f.vec(e.spring.rolling);
   }
   return f.h;
 }

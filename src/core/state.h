@@ -4,7 +4,6 @@
 // (nbody entries each).
 #pragma once
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 #include "geometry/types.h"
@@ -17,6 +16,11 @@ struct SpringHistory {
   Vec3 rolling = Vec3::Zero();     // angular spring (rad): rolling, in the tangent plane
                                    // (spheres); twisting, along the normal (polyhedra)
   int64_t last_step = -1;          // step at which the contact last existed
+};
+
+struct SpringEntry {
+  uint64_t key = 0;  // historyKey(a, b, feature)
+  SpringHistory spring;
 };
 
 struct PairDirection {
@@ -44,9 +48,10 @@ struct State {
   // (nbody) 1 = in the simulation. A particle not yet poured in or already discharged, or a
   // gate that has been opened, is 0: parked, never detected, not integrated.
   std::vector<uint8_t> active;
-  // Contact springs keyed by (body a, body b, feature); entries not touched in a step are
-  // dropped at its end (the pair separated).
-  std::unordered_map<uint64_t, SpringHistory> history;
+  // Contact springs keyed by (body a, body b, feature), sorted by key, one entry a key. Each
+  // step writes the table anew from the contacts it has (read from last step's in one pass,
+  // mostly in key order): a pair that separated drops out.
+  std::vector<SpringEntry> history;
   // Contact direction (unit, a -> b) of each rounded polyhedron pair that was close last
   // step, keyed by historyKey(a, b, 0) and sorted by key: the exact manifold is right for
   // any direction, so last step's normal spares a GJK call.

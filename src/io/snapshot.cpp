@@ -52,7 +52,7 @@ void writeSnapshot(const std::string& path, const Model& model, const State& s,
   }
   o << "springs " << s.history.size() << "\n";
   o << "# key tangential (m) rolling (rad) last_step\n";
-  for (const auto& [key, h] : s.history)
+  for (const auto& [key, h] : s.history)  // in key order
     o << key << " " << h.tangential.x() << " " << h.tangential.y() << " " << h.tangential.z() << " "
       << h.rolling.x() << " " << h.rolling.y() << " " << h.rolling.z() << " " << h.last_step
       << "\n";
@@ -166,8 +166,17 @@ State readSnapshot(const std::string& path, const Model& model, SnapshotInfo& in
     if (!(l >> key >> h.tangential.x() >> h.tangential.y() >> h.tangential.z() >> h.rolling.x() >>
           h.rolling.y() >> h.rolling.z() >> h.last_step))
       throw bad("expected a spring: key t t t r r r last_step");
-    s.history[key] = h;
+    s.history.push_back({key, h});
   }
+  // Files written before the table was sorted list their springs in any order; a key given
+  // twice keeps its last line.
+  std::stable_sort(s.history.begin(), s.history.end(),
+                   [](const SpringEntry& x, const SpringEntry& y) { return x.key < y.key; });
+  for (std::size_t j = 1; j < s.history.size();)
+    if (s.history[j].key == s.history[j - 1].key)
+      s.history.erase(s.history.begin() + static_cast<std::ptrdiff_t>(j - 1));
+    else
+      ++j;
   if (version >= 2) {
     if (!(next() >> word >> k) || word != "normals") throw bad("expected 'normals N'");
     for (std::size_t j = 0; j < k; ++j) {

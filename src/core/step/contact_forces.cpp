@@ -5,6 +5,8 @@
 // dropped when their pair separates. The laws see velocities at t + dt, predicted from the
 // forces at t.
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 #include "collision/patch.h"
 #include "contact/laws.h"
@@ -16,6 +18,58 @@
 
 namespace facet {
 namespace {
+
+// Last step's springs (sorted by key) read mostly in ascending key order: a query at or
+// after the previous one walks forward (amortised O(1), in memory order); one before it (a
+// new run of pairs, or a feature out of order) searches.
+class SpringReader {
+ public:
+  explicit SpringReader(const std::vector<SpringEntry>& v) : v_(v) {}
+  const SpringHistory* find(uint64_t key) {
+    if (i_ > 0 && v_[i_ - 1].key >= key) i_ = lowerBound(key);
+    for (int k = 0; k < 8 && i_ < v_.size() && v_[i_].key < key; ++k) ++i_;
+    if (i_ < v_.size() && v_[i_].key < key) i_ = lowerBound(key);
+    if (i_ < v_.size() && v_[i_].key == key) return &v_[i_++].spring;
+    return nullptr;
+  }
+
+ private:
+  size_t lowerBound(uint64_t key) const {
+    return static_cast<size_t>(
+        std::lower_bound(v_.begin(), v_.end(), key,
+                         [](const SpringEntry& e, uint64_t k) { return e.key < k; }) -
+        v_.begin());
+  }
+  const std::vector<SpringEntry>& v_;
+  size_t i_ = 0;
+};
+
+// This step's table, written in pair order: runs in key order (the pairs come in a few
+// sorted runs: spheres and planes, mesh walls, polyhedra), merged into one at the end. A key
+// written twice would mean two contact pairs of the same bodies in one step, each with a
+// spring of its own: refused (the collision stage makes one pair per pair of bodies).
+void sortByKey(std::vector<SpringEntry>& v) {
+  const auto less = [](const SpringEntry& x, const SpringEntry& y) { return x.key < y.key; };
+  thread_local std::vector<size_t> ends;
+  ends.clear();
+  for (size_t i = 1; i < v.size(); ++i)
+    if (v[i].key <= v[i - 1].key) ends.push_back(i);
+  if (ends.empty()) return;
+  if (ends.size() > 8) {
+    std::sort(v.begin(), v.end(), less);
+  } else {
+    ends.push_back(v.size());
+    for (size_t r = 1; r < ends.size(); ++r)
+      std::inplace_merge(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(ends[r - 1]),
+                         v.begin() + static_cast<std::ptrdiff_t>(ends[r]), less);
+  }
+  for (size_t i = 1; i < v.size(); ++i)
+    if (v[i].key == v[i - 1].key)
+      throw std::logic_error("contact forces: two contact pairs of bodies " +
+                             std::to_string(v[i].key >> 43) + " and " +
+                             std::to_string((v[i].key >> 22) & 0x1FFFFF) +
+                             " in one step (one spring table entry each)");
+}
 
 // The kick-drift-kick state holds v(t + dt/2). Predict v(t + dt) = v(t + dt/2) + dt/2 a(t)
 // with the forces at t (state.f): second-order accurate damping (using v(t + dt/2) alone
@@ -59,8 +113,9 @@ double inertiaAbout(const Model& model, const State& state, int a, int b, const 
 // nothing damps it. The rocking dashpot resists the relative spin about axes in the contact
 // plane, with the damping ratio of the normal one for the stiffness a face of area |S| on a
 // uniform foundation would have (kn (|S| / A)^2 |S| / 12 per radian: a square's).
-void volumePairForces(const Model& model, State& state, Workspace& ws, const ContactPair& cp,
-                      double& normal_sum, double& tangential) {
+void volumePairForces(const Model& model, const State& state, Workspace& ws, const ContactPair& cp,
+                      SpringReader& last, std::vector<SpringEntry>& next, double& normal_sum,
+                      double& tangential) {
   const double dt = model.options.dt;
   const int a = cp.a, b = cp.b;
   const Body& ba = model.bodies[a];
@@ -81,8 +136,10 @@ void volumePairForces(const Model& model, State& state, Workspace& ws, const Con
                     Vec3(ws.v_pred[a] + ws.w_pred[a].cross(at - state.x[a]));
   const double rate = -vrel.dot(n);  // > 0 approaching
   const double elastic = law.pressure(cp.overlap.volume) * w.area;
-  auto [hist_it, onset] = state.history.try_emplace(historyKey(a, b, 0));
-  SpringHistory& hist = hist_it->second;
+  const uint64_t key = historyKey(a, b, 0);
+  const SpringHistory* old = last.find(key);
+  const bool onset = old == nullptr;
+  SpringHistory hist = old ? *old : SpringHistory{};
   hist.last_step = state.step;
   const double depth = ws.points[cp.first].depth;
   double damping = 2 * p.zeta * std::sqrt(m_eff * law.stiffness(w.area)) * rate *
@@ -114,11 +171,13 @@ void volumePairForces(const Model& model, State& state, Workspace& ws, const Con
   ws.contact_force[a] -= Ft, ws.contact_torque[a] -= (at - state.x[a]).cross(Ft);
   ws.contact_torque[b] += pf.torque * n;
   ws.contact_torque[a] -= pf.torque * n;
+  next.push_back({key, hist});
 }
 
-void pairForces(const Model& model, State& state, Workspace& ws, const ContactPair& cp,
-                double& normal_sum, double& tangential) {
-  if (cp.volume) return volumePairForces(model, state, ws, cp, normal_sum, tangential);
+void pairForces(const Model& model, const State& state, Workspace& ws, const ContactPair& cp,
+                SpringReader& last, std::vector<SpringEntry>& next, double& normal_sum,
+                double& tangential) {
+  if (cp.volume) return volumePairForces(model, state, ws, cp, last, next, normal_sum, tangential);
   const Options& opt = model.options;
   const double dt = opt.dt;
   const int a = cp.a, b = cp.b;
@@ -168,9 +227,11 @@ void pairForces(const Model& model, State& state, Workspace& ws, const ContactPa
   double f_rep_points = 0, f_rep_total = 0;
   std::vector<double>& rep = ws.point_repulsion;
   rep.assign(n, 0.0);
-  // The pair's spring history; a new entry marks the first step of the contact.
-  auto [hist_it, onset] = state.history.try_emplace(historyKey(a, b, 0));
-  SpringHistory& pair_hist = hist_it->second;  // references survive rehashing, iterators do not
+  // The pair's springs; none last step marks the first step of the contact.
+  const uint64_t pair_key = historyKey(a, b, 0);
+  const SpringHistory* old = last.find(pair_key);
+  const bool onset = old == nullptr;
+  SpringHistory pair_hist = old ? *old : SpringHistory{};
   pair_hist.last_step = state.step;
   // The points' own forces, applied with weight 1 - lam; under the full patch law (lam = 1)
   // still computed, as the shares of the per-point springs.
@@ -203,14 +264,25 @@ void pairForces(const Model& model, State& state, Workspace& ws, const ContactPa
   if (opt.friction_mode == FrictionMode::PerPoint && n > 1) {
     // One spring per point, capped by that point's share of the normal force.
     const double scale = f_rep_points > 0 ? f_rep_total / f_rep_points : 0.0;
+    const size_t mine = next.size();  // this pair's entries: the pair's, then its points'
+    next.push_back({pair_key, pair_hist});
     for (int k = 0; k < n; ++k) {
       const ContactPoint& c = pts[k];
       const Vec3 vrel = pointVelocity(b, c.point) - pointVelocity(a, c.point);
       const Vec3 vt = vrel - c.normal * c.normal.dot(vrel);
-      SpringHistory& h = state.history[historyKey(a, b, c.key)];
-      h.last_step = state.step;
-      const Vec3 Ft =
-          tangentialForce(p, rep[k] * scale, c.normal, vt, dt, m_eff, c.depth, r_eff, h.tangential);
+      const uint64_t key = historyKey(a, b, c.key);
+      // A feature key met again in this pair (or equal to the pair's) shares its spring.
+      SpringEntry* h = nullptr;
+      for (size_t e = mine; e < next.size() && !h; ++e)
+        if (next[e].key == key) h = &next[e];
+      if (!h) {
+        const SpringHistory* was = last.find(key);
+        next.push_back({key, was ? *was : SpringHistory{}});
+        h = &next.back();
+      }
+      h->spring.last_step = state.step;
+      const Vec3 Ft = tangentialForce(p, rep[k] * scale, c.normal, vt, dt, m_eff, c.depth, r_eff,
+                                      h->spring.tangential);
       tangential += Ft.norm();
       apply(b, Ft, c.point);
       apply(a, -Ft, c.point);
@@ -278,6 +350,7 @@ void pairForces(const Model& model, State& state, Workspace& ws, const ContactPa
     ws.contact_torque[a] += M;
     ws.contact_torque[b] -= M;
   }
+  next.push_back({pair_key, pair_hist});
 }
 
 }  // namespace
@@ -290,15 +363,15 @@ void contactForces(const Model& model, State& state, Workspace& ws) {
   const size_t n = ws.pairs.size();
   ws.pair_normal_force.assign(n, 0.0);
   ws.pair_tangential_force.assign(n, 0.0);
+  // The springs of this step's contacts; those of pairs that separated are left behind.
+  std::vector<SpringEntry>& next = ws.next_springs;
+  next.clear();
+  SpringReader last(state.history);
   for (size_t k = 0; k < n; ++k)
-    pairForces(model, state, ws, ws.pairs[k], ws.pair_normal_force[k], ws.pair_tangential_force[k]);
-  // Drop the springs of pairs that separated.
-  for (auto it = state.history.begin(); it != state.history.end();) {
-    if (it->second.last_step != state.step)
-      it = state.history.erase(it);
-    else
-      ++it;
-  }
+    pairForces(model, state, ws, ws.pairs[k], last, next, ws.pair_normal_force[k],
+               ws.pair_tangential_force[k]);
+  sortByKey(next);
+  state.history.swap(next);
   for (size_t i = 0; i < model.bodies.size(); ++i) {
     state.f[i].setZero();
     state.tau[i].setZero();
