@@ -119,7 +119,17 @@ CollisionWorld::CollisionWorld(const std::vector<Shape>& shapes,
 }
 
 CollisionWorld::~CollisionWorld() {
-  for (auto& o : impl_->objects) impl_->world.removeCollisionObject(o.get());
+  // Removing an object makes Bullet walk every overlapping pair for the object's own
+  // (objects x pairs: 0.8 s for the 1780 spheres of the conical hopper): the pairs go first,
+  // each found by its hash, the objects after, last first.
+  btOverlappingPairCache* cache = impl_->broadphase.getOverlappingPairCache();
+  btBroadphasePairArray& pairs = cache->getOverlappingPairArray();
+  while (pairs.size() > 0) {
+    const btBroadphasePair& p = pairs[pairs.size() - 1];
+    cache->removeOverlappingPair(p.m_pProxy0, p.m_pProxy1, &impl_->dispatcher);
+  }
+  for (auto o = impl_->objects.rbegin(); o != impl_->objects.rend(); ++o)
+    impl_->world.removeCollisionObject(o->get());
 }
 
 bool CollisionWorld::candidatePairs(const std::vector<Vec3>& x, const std::vector<Quat>& q,

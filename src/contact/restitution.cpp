@@ -1,17 +1,23 @@
 #include "contact/restitution.h"
 
 #include <cmath>
+#include <mutex>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 namespace facet {
 namespace {
 
 template <class F>
 double bisectDecreasing(F f, double target, double lo, double hi) {
-  // f decreasing on [lo, hi]; returns x with f(x) = target.
+  // f decreasing on [lo, hi]; returns x with f(x) = target. At most 100 halvings; once one
+  // leaves the bracket as it was (the ends a double apart), every later one would too.
   for (int i = 0; i < 100; ++i) {
     const double mid = 0.5 * (lo + hi);
+    const double was_lo = lo, was_hi = hi;
     (f(mid) > target ? lo : hi) = mid;
+    if (lo == was_lo && hi == was_hi) break;
   }
   return 0.5 * (lo + hi);
 }
@@ -83,7 +89,19 @@ double hertzRestitution(double a) {
 double hertzDampingFactor(double e) {
   if (!(e > 0 && e <= 1)) throw std::invalid_argument("restitution must be in (0, 1]");
   if (e == 1) return 0;
-  return bisectDecreasing(hertzRestitution, e, 0.0, 20.0);
+  // Each inversion integrates the impact some sixty times (0.2 s); a scene asks for the
+  // same few restitutions for each pair of materials, so each is worked out once.
+  static std::mutex lock;
+  static std::vector<std::pair<double, double>> known;  // (e, damping factor)
+  {
+    const std::lock_guard<std::mutex> hold(lock);
+    for (const auto& [k, a] : known)
+      if (k == e) return a;
+  }
+  const double a = bisectDecreasing(hertzRestitution, e, 0.0, 20.0);
+  const std::lock_guard<std::mutex> hold(lock);
+  known.emplace_back(e, a);
+  return a;
 }
 
 }  // namespace facet

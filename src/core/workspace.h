@@ -46,6 +46,7 @@ struct Workspace {
   std::vector<double> gaps;                      // the gap each found (m), see below
   std::vector<PairDirection> next_normal;        // becomes State::contact_normal
   std::vector<SpringEntry> next_springs;         // becomes State::history
+  std::vector<SpringEntry> spring_scratch;       // its merge's buffer
   // Pairs that cannot touch yet. travel[i] (m) bounds how far any point of body i has moved
   // since the workspace was made (summed from the poses at each collide stage, kept in
   // travel_x, travel_q); a pair measured apart by a gap g when the two travels summed to T

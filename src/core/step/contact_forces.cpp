@@ -5,6 +5,7 @@
 // dropped when their pair separates. The laws see velocities at t + dt, predicted from the
 // forces at t.
 #include <algorithm>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 
@@ -48,20 +49,24 @@ class SpringReader {
 // sorted runs: spheres and planes, mesh walls, polyhedra), merged into one at the end. A key
 // written twice would mean two contact pairs of the same bodies in one step, each with a
 // spring of its own: refused (the collision stage makes one pair per pair of bodies).
-void sortByKey(std::vector<SpringEntry>& v) {
+void sortByKey(std::vector<SpringEntry>& v, std::vector<SpringEntry>& scratch) {
   const auto less = [](const SpringEntry& x, const SpringEntry& y) { return x.key < y.key; };
-  thread_local std::vector<size_t> ends;
-  ends.clear();
-  for (size_t i = 1; i < v.size(); ++i)
-    if (v[i].key <= v[i - 1].key) ends.push_back(i);
-  if (ends.empty()) return;
-  if (ends.size() > 8) {
-    std::sort(v.begin(), v.end(), less);
-  } else {
-    ends.push_back(v.size());
-    for (size_t r = 1; r < ends.size(); ++r)
-      std::inplace_merge(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(ends[r - 1]),
-                         v.begin() + static_cast<std::ptrdiff_t>(ends[r]), less);
+  size_t sorted = 1;  // v[0, sorted) is in order; merge the next run into it
+  while (sorted < v.size() && v[sorted - 1].key < v[sorted].key) ++sorted;
+  for (int runs = 1; sorted < v.size(); ++runs) {
+    if (runs > 8) {  // many runs: not the pairs' usual order
+      std::sort(v.begin(), v.end(), less);
+      break;
+    }
+    size_t end = sorted + 1;
+    while (end < v.size() && v[end - 1].key < v[end].key) ++end;
+    scratch.clear();
+    std::merge(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(sorted),
+               v.begin() + static_cast<std::ptrdiff_t>(sorted),
+               v.begin() + static_cast<std::ptrdiff_t>(end), std::back_inserter(scratch), less);
+    std::copy(v.begin() + static_cast<std::ptrdiff_t>(end), v.end(), std::back_inserter(scratch));
+    v.swap(scratch);
+    sorted = end;
   }
   for (size_t i = 1; i < v.size(); ++i)
     if (v[i].key == v[i - 1].key)
@@ -370,7 +375,7 @@ void contactForces(const Model& model, State& state, Workspace& ws) {
   for (size_t k = 0; k < n; ++k)
     pairForces(model, state, ws, ws.pairs[k], last, next, ws.pair_normal_force[k],
                ws.pair_tangential_force[k]);
-  sortByKey(next);
+  sortByKey(next, ws.spring_scratch);
   state.history.swap(next);
   for (size_t i = 0; i < model.bodies.size(); ++i) {
     state.f[i].setZero();
