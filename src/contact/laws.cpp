@@ -29,9 +29,21 @@ double tangentialStiffness(const PairParams& p, double depth, double r_eff) {
   return p.kt;
 }
 
+ContactStiffness contactStiffness(const PairParams& p, double depth, double r_eff) {
+  if (p.law == NormalLaw::Hertz) {
+    const double root = std::sqrt(r_eff * std::max(depth, 0.0));
+    return {8 * p.G_eff * root, 2 * p.E_eff * root};
+  }
+  return {p.kt, p.kn};
+}
+
 Vec3 tangentialForce(const PairParams& p, double f_rep, const Vec3& n, const Vec3& vt, double dt,
                      double m_eff, double depth, double r_eff, Vec3& spring) {
-  const double kt = tangentialStiffness(p, depth, r_eff);
+  return tangentialForce(p, tangentialStiffness(p, depth, r_eff), f_rep, n, vt, dt, m_eff, spring);
+}
+
+Vec3 tangentialForce(const PairParams& p, double kt, double f_rep, const Vec3& n, const Vec3& vt,
+                     double dt, double m_eff, Vec3& spring) {
   rotateIntoPlane(spring, n);
   spring += vt * dt;
   if (kt <= 0) {
@@ -58,9 +70,14 @@ double normalStiffness(const PairParams& p, double depth, double r_eff) {
 Vec3 rollingTorque(const PairParams& p, double f_rep, const Vec3& n, const Vec3& w_rel, double dt,
                    double depth, double r_eff, Vec3& spring) {
   if (p.mu_roll <= 0) return Vec3::Zero();
+  return rollingTorque(p, normalStiffness(p, depth, r_eff), f_rep, n, w_rel, dt, r_eff, spring);
+}
+
+Vec3 rollingTorque(const PairParams& p, double kn, double f_rep, const Vec3& n, const Vec3& w_rel,
+                   double dt, double r_eff, Vec3& spring) {
+  if (p.mu_roll <= 0) return Vec3::Zero();
   rotateIntoPlane(spring, n);
   spring += (w_rel - n * n.dot(w_rel)) * dt;
-  const double kn = normalStiffness(p, depth, r_eff);
   const double kr = 2.25 * kn * p.mu_roll * p.mu_roll * r_eff * r_eff;
   const double cap = p.mu_roll * r_eff * f_rep;
   const double len = spring.norm();

@@ -61,6 +61,19 @@ double normalStiffness(const PairParams& p, double depth, double r_eff);
 Vec3 rollingTorque(const PairParams& p, double f_rep, const Vec3& n, const Vec3& w_rel, double dt,
                    double depth, double r_eff, Vec3& spring);
 
+// A contact's two tangent stiffnesses at `depth` (N/m), as tangentialStiffness and
+// normalStiffness give them, from one square root (Hertz), and the two laws above with them
+// given: one contact's springs at the cost of one root instead of three.
+struct ContactStiffness {
+  double kt;  // tangentialStiffness
+  double kn;  // normalStiffness
+};
+ContactStiffness contactStiffness(const PairParams& p, double depth, double r_eff);
+Vec3 tangentialForce(const PairParams& p, double kt, double f_rep, const Vec3& n, const Vec3& vt,
+                     double dt, double m_eff, Vec3& spring);
+Vec3 rollingTorque(const PairParams& p, double kn, double f_rep, const Vec3& n, const Vec3& w_rel,
+                   double dt, double r_eff, Vec3& spring);
+
 // Keeps a history vector in the tangent plane of n with its length unchanged.
 inline void rotateIntoPlane(Vec3& s, const Vec3& n) {
   const double len = s.norm();

@@ -240,9 +240,11 @@ void pairForces(const Model& model, const State& state, Workspace& ws, const Con
   pair_hist.last_step = state.step;
   // The points' own forces, applied with weight 1 - lam; under the full patch law (lam = 1)
   // still computed, as the shares of the per-point springs.
+  Vec3 vrel_first;  // at the first point: a single point's friction acts there
   for (int k = 0; k < n; ++k) {
     const ContactPoint& c = pts[k];
     const Vec3 vrel = pointVelocity(b, c.point) - pointVelocity(a, c.point);
+    if (k == 0) vrel_first = vrel;
     const double rate = -vrel.dot(c.normal);
     const NormalForce nf = normalForce(p, c.depth, rate, m_eff, r_eff, 1.0,
                                        onset ? onsetDampingScale(c.depth, rate, dt) : 1.0);
@@ -315,9 +317,12 @@ void pairForces(const Model& model, const State& state, Workspace& ws, const Con
     at = lam * patch.center + (1 - lam) * at;
     nn = (lam * patch.normal + (1 - lam) * nn).normalized();
   }
-  const Vec3 vrel = pointVelocity(b, at) - pointVelocity(a, at);
+  // One point and no patch: `at` is that point, whose velocity the normal law had.
+  const Vec3 vrel =
+      n == 1 && lam == 0 ? vrel_first : Vec3(pointVelocity(b, at) - pointVelocity(a, at));
   const Vec3 vt = vrel - nn * nn.dot(vrel);
-  const double kt = tangentialStiffness(p, pts[deep].depth, r_eff);
+  const ContactStiffness k = contactStiffness(p, pts[deep].depth, r_eff);
+  const double kt = k.kt;
   const bool twists = sa.type == ShapeType::Polyhedron && n >= 2 && !opt.two_d;
   Vec3 Ft;
   if (twists && opt.friction_mode == FrictionMode::PerPair) {
@@ -330,8 +335,7 @@ void pairForces(const Model& model, const State& state, Workspace& ws, const Con
     ws.contact_torque[b] += pf.torque * nn;
     ws.contact_torque[a] -= pf.torque * nn;
   } else {
-    Ft = tangentialForce(p, f_rep_total, nn, vt, dt, m_eff, pts[deep].depth, r_eff,
-                         pair_hist.tangential);
+    Ft = tangentialForce(p, kt, f_rep_total, nn, vt, dt, m_eff, pair_hist.tangential);
     if (twists) {
       // The seed's spring at the deepest point keeps its own limit, as the study had it; the
       // twist, which it lacked, gets its own (a sliding spring of zero load).
@@ -350,8 +354,7 @@ void pairForces(const Model& model, const State& state, Workspace& ws, const Con
   // Rolling resistance, spheres only.
   if (p.mu_roll > 0 && isRound(sa.type)) {
     const Vec3 wrel = ws.w_pred[a] - ws.w_pred[b];
-    const Vec3 M =
-        rollingTorque(p, f_rep_total, nn, wrel, dt, pts[deep].depth, r_eff, pair_hist.rolling);
+    const Vec3 M = rollingTorque(p, k.kn, f_rep_total, nn, wrel, dt, r_eff, pair_hist.rolling);
     ws.contact_torque[a] += M;
     ws.contact_torque[b] -= M;
   }
