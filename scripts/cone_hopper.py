@@ -159,9 +159,11 @@ def study(spec_path, out, chart):
     for r in rows:
         ok = ref and ref["flow_kg_s"] and r["flow_kg_s"] is not None
         r["flow_vs_reference"] = r["flow_kg_s"] / ref["flow_kg_s"] - 1 if ok else None
+        # No error without a spread on both sides (a setting with one rate has none).
+        known = ok and r["flow_se_kg_s"] is not None and ref["flow_se_kg_s"] is not None
         r["flow_vs_reference_se"] = (
-            math.hypot(r["flow_se_kg_s"] or 0, (ref["flow_se_kg_s"] or 0) * r["flow_kg_s"]
-                       / ref["flow_kg_s"]) / ref["flow_kg_s"] if ok else None)
+            math.hypot(r["flow_se_kg_s"], ref["flow_se_kg_s"] * r["flow_kg_s"] / ref["flow_kg_s"])
+            / ref["flow_kg_s"] if known else None)
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
     keys = [k for k in rows[0] if not k.startswith("_")]
     with open(out + ".csv.partial", "w", newline="") as f:
@@ -182,9 +184,12 @@ def study(spec_path, out, chart):
                           if r["flow_runs"] < r["runs"] else "") + ")")
         ax[0].plot([r["cpu_s_per_run"] / 3600] * len(r["_flows"]), r["_flows"], ".", color="0.5")
         if r["flow_vs_reference"] is not None and r is not ref:
+            se = r["flow_vs_reference_se"]
             ax[1].errorbar(r["cpu_s_per_run"] / 3600, 100 * r["flow_vs_reference"],
-                           yerr=100 * r["flow_vs_reference_se"], fmt="o", capsize=3,
-                           color=colour, label=r["label"])
+                           yerr=100 * se if se is not None else None,
+                           fmt="o" if se is not None else "x", capsize=3,
+                           color=colour,
+                           label=r["label"] + ("" if se is not None else " (one run a side: no error)"))
     costs = [r["cpu_s_per_run"] for r in rows if r["cpu_s_per_run"]]
     if costs and max(costs) > 5 * min(costs):  # a log axis only over a wide range of costs
         hours = matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")
