@@ -17,6 +17,7 @@
 #include "core/parallel.h"
 #include "core/simulator.h"
 #include "core/state.h"
+#include "core/thread_tuner.h"
 #include "run/runner.h"
 
 using namespace facet;
@@ -63,9 +64,11 @@ std::map<std::pair<int, int>, std::vector<ContactPoint>> fullEnumeration(const S
 // The bench heap's 322 dice on their grid, each layer thrown down 0.3 m/s faster than the one
 // below it: the layers meet within a few thousand steps, in contacts that open, slide and
 // close (the hard case for anything that reuses the last step's answer).
-int thrownHeap(Model& m, int threads = 0, ManifoldMethod method = ManifoldMethod::Coherent) {
+int thrownHeap(Model& m, int threads = 0, ManifoldMethod method = ManifoldMethod::Coherent,
+               bool tuning = false) {
   const int first = buildDiceHeap(m, 1);
   m.options.threads = threads;
+  m.options.thread_tuning = tuning;  // off: every step on `threads`
   m.options.manifold = method;
   m.finalize();
   return first;
@@ -148,7 +151,8 @@ namespace {
 // The state hash after `steps` steps of the main job (scenes/demo.toml) on `threads` threads.
 uint64_t demoHash(int threads, long steps) {
   const Scene sc =
-      loadScene(FACET_SOURCE_DIR "/scenes/demo.toml", {"scene.threads=" + std::to_string(threads)});
+      loadScene(FACET_SOURCE_DIR "/scenes/demo.toml",
+                {"scene.threads=" + std::to_string(threads), "scene.thread_tuning=false"});
   BuiltScene b;
   buildScene(sc, b);
   REQUIRE(b.model.options.threads == threads);
@@ -183,18 +187,52 @@ TEST_CASE("the main job's state after 0.2 s is the same bits on 1 and 2 threads"
 
 TEST_CASE("a heap in contact is the same bits whatever the thread count (1 to 3)",
           "[coherence][threads]") {
-  auto run = [](int threads) {
+  Simulator::ThreadUse use{};
+  auto run = [&](int threads, bool tuning) {
     Model m;
-    const int first = thrownHeap(m, threads);
+    const int first = thrownHeap(m, threads, ManifoldMethod::Coherent, tuning);
     Simulator sim(m);
     throwHeap(sim, first);
     for (int k = 0; k < 5000; ++k) sim.step();
+    use = sim.threadUse();
     return std::make_pair(stateHash(sim.state()), sim.contactPoints().size());
   };
-  const auto one = run(1), two = run(2), three = run(3);
+  const auto one = run(1, false), two = run(2, false), three = run(3, false);
   CHECK(one.second > 200);  // contact points in the last step
   CHECK(one.first == two.first);
   CHECK(one.first == three.first);
+  // The thread tuner switches between one thread and two within the run: its first cycle's
+  // probes are 200 steps on each, and the same bits come out.
+  const auto tuned = run(2, true);
+  CHECK(tuned.first == one.first);
+  CHECK(use.threads == 2);
+  CHECK(use.on_one >= 200);
+  CHECK(use.on_all >= 200);
+  CHECK(use.on_one + use.on_all == 5000);
+}
+
+TEST_CASE("the thread tuner runs each cycle on the count its probes found faster", "[threads]") {
+  // Probes of 10 steps, cycles of 100; steps take 1 ms on one thread and `all_ms` on four.
+  auto cycle = [](ThreadTuner& t, double all_ms, int& first_probe) {
+    int on_one = 0;
+    for (int k = 0; k < 100; ++k) {
+      if (k == 0) first_probe = t.threads();
+      on_one += t.threads() == 1;
+      t.stepped(t.threads() == 1 ? 1e-3 : all_ms * 1e-3);
+    }
+    return on_one;
+  };
+  ThreadTuner t(4, 10, 100);
+  REQUIRE(t.active());
+  int first = 0;
+  CHECK(cycle(t, 0.6, first) == 10);  // four threads faster: only the probe on one
+  CHECK(first == 1);
+  CHECK(cycle(t, 1.5, first) == 90);  // slower: all but the probe on four
+  CHECK(first == 4);                  // the probes' order alternates
+  CHECK(cycle(t, 1.0, first) == 90);  // a tie goes to one thread
+  CHECK(t.stepsOnOne() == 190);
+  CHECK(t.stepsOnAll() == 110);
+  CHECK_FALSE(ThreadTuner(1, 10, 100).active());
 }
 
 TEST_CASE(

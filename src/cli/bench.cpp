@@ -85,24 +85,36 @@ int benchHopper(const BenchHopperArgs& args) {
                 b.particles.size(), b.model.options.dt, resolveThreads(b.model.options.threads));
     RunOptions o;
     o.profile = true;
+    uint64_t last_hash = 0;  // the state after the last stage completed: the same bits
+    const char* last_stage = "none";
     o.stage_done = [&](StageKind k, const State& st) {
       if (k == StageKind::Settle) settled = st;
+      last_hash = stateHash(st);
+      last_stage = stageName(k);
     };
     const RunResult r = runScene(sc, b, o);
     if (!r.ran()) throw std::runtime_error(dice + ": " + outcomeName(r.outcome) + ": " + r.message);
-    std::printf("the whole scene: %s; %.4g kg/s\n", r.message.c_str(), r.flow_rate_mass);
-    std::printf("  %-10s %9s %10s %10s %12s\n", "stage", "steps", "sim (s)", "wall (s)", "ms/step");
+    std::printf("the whole scene: %s; %.4g kg/s; state hash after %s %016llx\n", r.message.c_str(),
+                r.flow_rate_mass, last_stage, static_cast<unsigned long long>(last_hash));
+    // The thread tuner's choice (core/thread_tuner.h): the share of each stage's steps it ran
+    // on one thread, the rest on every thread.
+    std::printf("  %-10s %9s %10s %10s %12s %14s\n", "stage", "steps", "sim (s)", "wall (s)",
+                "ms/step", "on 1 thread");
     long steps = 0;
     double wall = 0, sim = 0;
     Profile all;
+    const auto oneThread = [](const Profile& p) {
+      return p.steps > 0 ? 100.0 * static_cast<double>(p.steps_on_one_thread) / p.steps : 0.0;
+    };
     for (const StageStat& st : r.stages) {
-      std::printf("  %-10s %9ld %10.4f %10.2f %12.4f\n", stageName(st.stage), st.steps, st.sim_time,
-                  st.wall_time, st.steps > 0 ? 1e3 * st.wall_time / st.steps : 0.0);
+      std::printf("  %-10s %9ld %10.4f %10.2f %12.4f %13.0f%%\n", stageName(st.stage), st.steps,
+                  st.sim_time, st.wall_time, st.steps > 0 ? 1e3 * st.wall_time / st.steps : 0.0,
+                  oneThread(st.profile));
       steps += st.steps, wall += st.wall_time, sim += st.sim_time;
       all += st.profile;
     }
-    std::printf("  %-10s %9ld %10.4f %10.2f %12.4f\n", "whole", steps, sim, wall,
-                1e3 * wall / std::max(1L, steps));
+    std::printf("  %-10s %9ld %10.4f %10.2f %12.4f %13.0f%%\n", "whole", steps, sim, wall,
+                1e3 * wall / std::max(1L, steps), oneThread(all));
     std::printf("  the step by stage, over the whole run:\n");
     profileTable(all);
     std::printf("  peak memory (resident): %.1f MB\n", peakMemoryKb() / 1024.0);
@@ -134,6 +146,7 @@ int benchHopper(const BenchHopperArgs& args) {
     Model model = b.model;
     model.options.manifold = m.manifold;
     model.options.threads = m.threads;
+    model.options.thread_tuning = false;  // each method on its own thread count
     Simulator sim(model);
     sim.restore(settled);
     sim.deactivate(b.gate);
@@ -612,6 +625,7 @@ int benchSteps(const std::string& which) {
   } else {
     throw std::invalid_argument("benchSteps: '" + which + "' (expected heap or spheres)");
   }
+  model.options.thread_tuning = false;  // the step on the thread count asked for
   model.finalize();
   for (const auto& w : model.stability().warnings) std::cerr << "warning: " << w << "\n";
   Simulator sim(model);

@@ -98,9 +98,13 @@ struct Options {
   // the thinnest wall in one step: beyond it, it can pass through a wall unseen.
   double max_step_fraction = 0.5;
   ManifoldMethod manifold = ManifoldMethod::Coherent;
-  // Threads of the step's parallel loops (manifolds, contact laws); 0: every core. The
-  // results are the same bits whatever the count.
+  // Threads of the step's parallel loops (manifolds, poses, plate contacts); 0: every core.
+  // The results are the same bits whatever the count.
   int threads = 0;
+  // With more than one thread: time the step on one thread and on all of them now and then,
+  // and use the faster (core/thread_tuner.h). Off by default: on this VM it gained 8 % on
+  // its slow hours and lost on a fast one (README, *The thread tuner*).
+  bool thread_tuning = false;
 };
 
 // Numbers derived from the model when it is built (the stability guard).

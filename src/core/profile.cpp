@@ -23,6 +23,7 @@ double Profile::total() const {
 Profile& Profile::operator+=(const Profile& o) {
   for (int k = 0; k < kStageCount; ++k) seconds[k] += o.seconds[k];
   steps += o.steps;
+  steps_on_one_thread += o.steps_on_one_thread;
   return *this;
 }
 

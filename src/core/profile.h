@@ -26,6 +26,7 @@ const char* stageName(Stage s);
 struct Profile {
   std::array<double, kStageCount> seconds{};  // (s)
   long steps = 0;
+  long steps_on_one_thread = 0;  // of a model on more threads, those the tuner ran on one
   double operator[](Stage s) const { return seconds[static_cast<int>(s)]; }
   double detection() const;  // broadphase + narrowphase + manifold (s)
   double total() const;      // every stage (s)

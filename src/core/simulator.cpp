@@ -1,5 +1,7 @@
 #include "core/simulator.h"
 
+#include <chrono>
+
 #include "collision/collision_world.h"
 #include "core/step/stages.h"
 #include "core/workspace.h"
@@ -15,8 +17,20 @@ Simulator::Simulator(const Model& model) : model_(model) {
 Simulator::~Simulator() = default;
 
 // One step of kick-drift-kick (integrate/integrator.h), as its stages.
+Simulator::ThreadUse Simulator::threadUse() const {
+  const ThreadTuner& t = ws_->tuner;
+  if (!t.active()) return {ws_->threads, 0, 0};
+  return {t.max(), t.stepsOnOne(), t.stepsOnAll()};
+}
+
 void Simulator::step() {
   if (!state_.forces_current) computeForces();
+  ThreadTuner& tuner = ws_->tuner;
+  std::chrono::steady_clock::time_point start;
+  if (tuner.active()) {
+    ws_->useThreads(tuner.threads());
+    start = std::chrono::steady_clock::now();
+  }
   Profile* p = timer();
   {
     StageTimer t(p, Stage::Guards);
@@ -44,6 +58,9 @@ void Simulator::step() {
     checkGuards(model_, state_, *ws_);  // finite values, energy budget
   }
   ++profile_.steps;
+  if (tuner.active() && ws_->threads == 1) ++profile_.steps_on_one_thread;
+  if (tuner.active())
+    tuner.stepped(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
 
 void Simulator::forces() {

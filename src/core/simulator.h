@@ -42,6 +42,14 @@ class Simulator {
   void restore(const State& s);
 
   void step();
+  // The thread counts the steps ran on (core/thread_tuner.h): the model's count, and how many
+  // steps on one thread and how many on that count (both 0 when the tuner is off: every step
+  // on the model's count).
+  struct ThreadUse {
+    int threads;
+    long on_one, on_all;
+  };
+  ThreadUse threadUse() const;
   void run(double duration);  // steps until state().time advances by `duration` (s)
   // Collision detection only (no forces, no motion), for tests and benchmarks.
   void detect();

@@ -55,7 +55,10 @@ Workspace::Workspace(const Model& model)
   for (const Body& b : model.bodies)
     polyhedra = polyhedra || (b.mobility == Mobility::Dynamic &&
                               model.shapes[b.shape].type == ShapeType::Polyhedron);
-  pose_threads = polyhedra ? threads : 1;
+  pose_parallel = polyhedra;
+  useThreads(threads);
+  // Probes of 200 steps in cycles of 5000: a choice that is 30 % slower costs 1 % in probing.
+  if (model.options.thread_tuning && threads > 1) tuner = ThreadTuner(threads, 200, 5000);
   skip_separated = model.options.manifold != ManifoldMethod::Exhaustive;
   travel.assign(n, 0.0);
   travel_x.resize(n);

@@ -12,6 +12,7 @@
 #include "collision/exact_manifold.h"
 #include "core/profile.h"
 #include "core/state.h"
+#include "core/thread_tuner.h"
 #include "geometry/types.h"
 
 namespace facet {
@@ -89,6 +90,14 @@ struct Workspace {
   // and a closed form a plate contact; measured slower on two: 0.091 against 0.082 ms a step
   // in facet bench spheres).
   int pose_threads = 1;
+  bool pose_parallel = false;  // the scene has polyhedra to pose
+  // Sets the thread count of the next step's loops.
+  void useThreads(int t) {
+    threads = t;
+    pose_threads = pose_parallel ? t : 1;
+  }
+  // Chooses that count step by step, when the model asks for more than one thread.
+  ThreadTuner tuner;
   struct alignas(64) BlockLists {
     std::vector<ContactPoint> points;
     std::vector<ContactPair> pairs;

@@ -270,7 +270,8 @@ uint64_t runFingerprint(const Scene& sc, const Model& model) {
   f.text(readAll(sc.path));
   for (const std::string& o : sc.overrides) {
     const std::string key = o.substr(0, o.find('='));
-    if (key == "scene.threads" || key.rfind("output.", 0) == 0 || key.rfind("render.", 0) == 0)
+    if (key == "scene.threads" || key == "scene.thread_tuning" || key.rfind("output.", 0) == 0 ||
+        key.rfind("render.", 0) == 0)
       continue;
     f.text(o);
   }

@@ -259,7 +259,11 @@ std::string describeScene(const Scene& sc, const BuiltScene& b) {
             ? ", manifold validated against full enumeration every step"
             : "")
     << "; " << resolveThreads(m.options.threads) << " thread(s)"
-    << (m.options.threads == 0 ? " (every core, or OMP_NUM_THREADS)" : "") << "\nstages:";
+    << (m.options.threads == 0 ? " (every core, or OMP_NUM_THREADS)" : "")
+    << (m.options.thread_tuning && resolveThreads(m.options.threads) > 1
+            ? ", or one where timing finds one faster (scene.thread_tuning)"
+            : "")
+    << "\nstages:";
   auto stageStep = [&](double steps_per_contact) {
     if (!(steps_per_contact > 0)) return std::string();
     const double dt = m.autoTimeStep(steps_per_contact);

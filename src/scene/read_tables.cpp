@@ -45,14 +45,15 @@ class TableReader {
   void sceneTable() {
     if (const toml::table* t = subTable(root, "scene", f)) {
       Reader r(*t, "scene", f);
-      r.known(
-          {"name", "seed", "dimension", "dt", "steps_per_contact", "gravity", "stages", "threads"});
+      r.known({"name", "seed", "dimension", "dt", "steps_per_contact", "gravity", "stages",
+               "threads", "thread_tuning"});
       sc.name = r.text("name", fs::path(path).stem().string());
       checkName(r, sc.name);
       const long threads = r.integer("threads", 0, 0);
       if (threads > 1024)
         r.fail("threads", "expected a thread count from 1 to 1024, or 0 for every core");
       sc.options.threads = static_cast<int>(threads);
+      sc.options.thread_tuning = r.flag("thread_tuning", false);
       sc.seed = static_cast<uint64_t>(r.integer("seed", 1, 0));
       const long dim = r.integer("dimension", 3, 2);
       if (dim != 2 && dim != 3) r.fail("dimension", "expected 2 or 3");
