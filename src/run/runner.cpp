@@ -100,6 +100,7 @@ class ProgressLines : public RunObserver {
   void stage(const std::string& name, double t0, double limit,
              std::function<std::string()> detail) {
     name_ = name, t0_ = t0, limit_ = limit, detail_ = std::move(detail);
+    rate_ = 0;  // a stage runs at its own speed
   }
   // A run resumed at simulated time t: the next line's speed counts from there.
   void resumeAt(double t) { sim_at_last_ = t; }
@@ -110,11 +111,17 @@ class ProgressLines : public RunObserver {
     const double dsim = st.time - sim_at_last_;
     last_ = now;
     sim_at_last_ = st.time;
-    const double rate = dsim / dwall;  // simulated s per wall s
+    // The time left from the speed of the last windows (simulated s per wall s), each
+    // weighing half: one window alone swings with the machine's load. A window far longer
+    // than a line's interval had the run stopped or starved (kill -STOP, a suspended
+    // laptop): it says nothing of the speed once it runs, and is left out.
+    const double window_rate = dsim / dwall;
+    if (dwall <= 3 * every_ || rate_ <= 0)
+      rate_ = rate_ > 0 ? 0.5 * rate_ + 0.5 * window_rate : window_rate;
     std::ostringstream s;
     s << "[" << name_ << "] t = " << fmt("%.4f", st.time) << " s, "
       << fmt("%.0f", dsim / model.options.dt / dwall) << " steps/s, " << detail_() << ", at most "
-      << fmt("%.0f", rate > 0 ? std::max(0.0, limit_ - (st.time - t0_)) / rate : 0)
+      << fmt("%.0f", rate_ > 0 ? std::max(0.0, limit_ - (st.time - t0_)) / rate_ : 0)
       << " s left in this stage (" << fmt("%.0f", since(start_)) << " s so far)";
     say_(s.str());
   }
@@ -124,6 +131,7 @@ class ProgressLines : public RunObserver {
   std::function<void(const std::string&)> say_;
   Clock::time_point start_, last_;
   double sim_at_last_ = 0, t0_ = 0, limit_ = 0;
+  double rate_ = 0;  // the smoothed speed (simulated s per wall s)
   std::string name_;
   std::function<std::string()> detail_;
 };
