@@ -11,7 +11,9 @@ With --study (scenes/studies/cone_hopper_modulus.toml or _tessellation.toml): th
 study's archive (summary.json, cpu_time_s, bodies.csv), per setting over its seeds: the flow
 rate (mean and standard error), the mean diameter of the particles leaving in each quarter
 of those that left, their mean speed crossing the orifice plane, the blocked runs, and the
-CPU time; each against the reference setting where its runs are done. A run's flow rate
+CPU time and steps; each against the reference setting where its runs are done, with a
+verdict (within 2 % of it, more than 2 % off, or not shown: two one-sided tests at 5 %)
+and the recommendation: the cheapest setting shown within 2 %, or none. A run's flow rate
 counts only if at least `min_particles_out` particles (the spec's key, default 20) left
 before it ended: a run that blocked after a handful has no rate (the 20-80 % slope of five
 points is not one); the csv's `flow_runs` says how many rates each mean has. Writes
@@ -109,6 +111,24 @@ def mean_se(vals):
     return m, (float(np.std(vals, ddof=1) / math.sqrt(len(vals))) if len(vals) > 1 else None)
 
 
+def verdict(r, ref):
+    """A setting's flow rate against the reference's, by two one-sided tests at 5 % each
+    (the 90 % interval of the difference): within 2 % when the whole interval is, more than
+    2 % off when none of it is, else not shown."""
+    if r is ref:
+        return "reference"
+    d, se = r["flow_vs_reference"], r["flow_vs_reference_se"]
+    if d is None:
+        return "no rate yet"
+    if se is None:
+        return "no error yet (fewer than two rates a side)"
+    if abs(d) + 1.645 * se <= 0.02:
+        return "within 2 %"
+    if abs(d) - 1.645 * se > 0.02:
+        return "more than 2 % off"
+    return f"not shown: {100 * d:+.1f} % with a 90 % interval of +-{164.5 * se:.1f} %"
+
+
 def study(spec_path, out, chart):
     with open(spec_path, "rb") as f:
         spec = tomllib.load(f)
@@ -142,7 +162,7 @@ def study(spec_path, out, chart):
             runs.append({"seed": seed, "flow": flow, "cpu": cpu, "out": out_count,
                          "blocked": sm.get("status") == "blocked",
                          "fraction": sm.get("fraction_discharged"), "quarters": quarters,
-                         "speed": speed, "dt": sm.get("dt_s")})
+                         "speed": speed, "dt": sm.get("dt_s"), "steps": sm.get("steps")})
         row = {"label": s["label"], "x": s.get("x", ""), "runs": len(runs),
                "blocked": sum(r["blocked"] for r in runs),
                "flow_runs": sum(r["flow"] is not None for r in runs)}
@@ -152,6 +172,7 @@ def study(spec_path, out, chart):
         for k in range(4):
             row[f"leaving_diameter_q{k + 1}_mm"], _ = mean_se([r["quarters"][k] for r in runs])
         row["cpu_s_per_run"], _ = mean_se([r["cpu"] for r in runs])
+        row["steps_per_run"], _ = mean_se([r["steps"] for r in runs])  # the machine-free cost
         row["dt_s"] = runs[0]["dt"] if runs else None
         row["_flows"] = [r["flow"] for r in runs if r["flow"] is not None]
         rows.append(row)
@@ -164,6 +185,12 @@ def study(spec_path, out, chart):
         r["flow_vs_reference_se"] = (
             math.hypot(r["flow_se_kg_s"], ref["flow_se_kg_s"] * r["flow_kg_s"] / ref["flow_kg_s"])
             / ref["flow_kg_s"] if known else None)
+        r["verdict_2pct"] = verdict(r, ref)
+    # The recommendation the modulus study asks for: the cheapest setting (fewest steps a run)
+    # whose flow rate is shown within 2 % of the reference's.
+    cheaper = [r for r in rows if r["verdict_2pct"] == "within 2 %" and r["steps_per_run"]
+               and ref and ref["steps_per_run"] and r["steps_per_run"] < ref["steps_per_run"]]
+    best = min(cheaper, key=lambda r: r["steps_per_run"]) if cheaper else None
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
     keys = [k for k in rows[0] if not k.startswith("_")]
     with open(out + ".csv.partial", "w", newline="") as f:
@@ -217,6 +244,14 @@ def study(spec_path, out, chart):
         print(f"  {r['label']:<22} {r['runs']} runs ({r['blocked']} blocked, {r['flow_runs']} with a rate): flow "
               f"{r['flow_kg_s']} +- {r['flow_se_kg_s']} kg/s, vs reference "
               f"{r['flow_vs_reference']}, CPU {r['cpu_s_per_run']} s a run")
+        print(f"    against the reference: {r['verdict_2pct']}")
+    if best:
+        print(f"recommendation: '{best['label']}', the cheapest setting shown within 2 % of "
+              f"'{spec['reference']}' ({best['steps_per_run']:.3g} steps a run against "
+              f"{ref['steps_per_run']:.3g})")
+    else:
+        print(f"recommendation: none; no cheaper setting is shown within 2 % of "
+              f"'{spec['reference']}' (see each setting's verdict)")
     print(f"cone_hopper: wrote {out}.csv and {chart}.png")
 
 
