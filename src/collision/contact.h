@@ -36,11 +36,13 @@ struct ContactPair {
   int first = 0, count = 0;
   int plane = -1;  // >= 0: b, a mesh triangle, stands for a smooth stretch of its mesh, the
                    // plane Workspace::mesh_planes[plane] (see collide.cpp, meshPolyhedra)
-  // Sharp polyhedra under the volume law (contact/volume_law.h): the pair's exact overlap;
-  // its one point is where damping and friction act, its depth the overlap's volume over
-  // the pair's reference area.
+  // Sharp polyhedra under the volume law (contact/volume_law.h): the index of the pair's
+  // exact overlap in the step's list of them (Workspace::overlaps; kept out of the pair,
+  // which every sphere contact copies: 24 bytes a pair instead of 160); its one point is
+  // where damping and friction act, its depth the overlap's volume over the pair's
+  // reference area.
   bool volume = false;
-  Overlap overlap{};
+  int overlap = -1;
 };
 
 // A convex core placed in the world: vertices and face planes in world coordinates.

@@ -70,6 +70,7 @@ struct Workspace {
   bool skip_separated = true;              // false: every pair gets its manifold (the baseline)
   std::vector<ContactPair> pairs;          // this step's contacts ...
   std::vector<ContactPoint> points;        // ... and their points
+  std::vector<Overlap> overlaps;           // ... and the volume law's overlaps
   std::vector<std::pair<Vec3, double>> mesh_planes;  // (outward normal, offset): see ContactPair
   std::vector<PosedPolyhedron> posed_cache;          // (nbody)
   std::vector<int64_t> posed_stamp;                  // (nbody) collide count it was posed at
@@ -101,6 +102,7 @@ struct Workspace {
   struct alignas(64) BlockLists {
     std::vector<ContactPoint> points;
     std::vector<ContactPair> pairs;
+    std::vector<Overlap> overlaps;
   };
   std::vector<BlockLists> blocks;
   // The items per block of each parallel loop (forBlocks balances them).

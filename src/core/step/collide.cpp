@@ -20,13 +20,14 @@
 namespace facet {
 namespace {
 
-// The contacts of one pair, appended to `points` (and `pairs` when there are any). `dir`
-// guides a rounded polyhedron pair's manifold (a -> b). Reads ws.posed() only for bodies
-// already posed this step when called from the parallel manifold loop.
+// The contacts of one pair, appended to `points` (and `pairs` when there are any; a volume
+// law pair's overlap to `overlaps`). `dir` guides a rounded polyhedron pair's manifold
+// (a -> b). Reads ws.posed() only for bodies already posed this step when called from the
+// parallel manifold loop.
 void detectPair(const Model& model, const State& state, Workspace& ws, int a, int b,
                 const Vec3* dir, std::vector<ContactPoint>& points, std::vector<ContactPair>& pairs,
-                double* gap = nullptr, const EdgeList* reuse = nullptr,
-                EdgeShortlist* fresh = nullptr) {
+                std::vector<Overlap>& overlaps, double* gap = nullptr,
+                const EdgeList* reuse = nullptr, EdgeShortlist* fresh = nullptr) {
   const Shape& sa = model.shapes[model.bodies[a].shape];
   const Shape& sb = model.shapes[model.bodies[b].shape];
   const double reach = model.cohesionReach();
@@ -56,7 +57,8 @@ void detectPair(const Model& model, const State& state, Workspace& ws, int a, in
     points.push_back(c);
     ContactPair cp{a, b, first, 1};
     cp.volume = true;
-    cp.overlap = o;
+    cp.overlap = static_cast<int>(overlaps.size());
+    overlaps.push_back(o);
     pairs.push_back(cp);
     const double limit =
         std::min(model.bodySize(a), model.bodySize(b)) * model.options.max_overlap_fraction;
@@ -177,14 +179,14 @@ void validatePair(const Model& model, const State& state, Workspace& ws, int a, 
   }
 }
 
-// Runs detect(t, points, pairs) for t in [0, n) in parallel blocks, each appending to its
-// own lists, then appends the blocks' lists to ws.points and ws.pairs in block order: the
-// order of the serial loop. The blocks' bounds follow the pairs' measured costs
+// Runs detect(t, points, pairs, overlaps) for t in [0, n) in parallel blocks, each appending
+// to its own lists, then appends the blocks' lists to ws.points, ws.pairs and ws.overlaps in
+// block order: the order of the serial loop. The blocks' bounds follow the pairs' measured costs
 // (core/parallel.h).
 template <class Detect>
 void inBlocks(Workspace& ws, int threads, size_t n, std::vector<double>& share, Detect&& detect) {
   if (threads <= 1) {  // straight into the lists
-    for (size_t t = 0; t < n; ++t) detect(t, ws.points, ws.pairs);
+    for (size_t t = 0; t < n; ++t) detect(t, ws.points, ws.pairs, ws.overlaps);
     return;
   }
   if (ws.blocks.size() < static_cast<size_t>(ws.threads)) ws.blocks.resize(ws.threads);
@@ -195,15 +197,19 @@ void inBlocks(Workspace& ws, int threads, size_t n, std::vector<double>& share, 
         Workspace::BlockLists& own = ws.blocks[k];
         own.points.clear();
         own.pairs.clear();
-        for (size_t t = begin; t < end; ++t) detect(t, own.points, own.pairs);
+        own.overlaps.clear();
+        for (size_t t = begin; t < end; ++t) detect(t, own.points, own.pairs, own.overlaps);
       },
       &blocks, &share);
   for (int k = 0; k < blocks; ++k) {
     const int offset = static_cast<int>(ws.points.size());
+    const int overlap_offset = static_cast<int>(ws.overlaps.size());
     const Workspace::BlockLists& own = ws.blocks[k];
     ws.points.insert(ws.points.end(), own.points.begin(), own.points.end());
+    ws.overlaps.insert(ws.overlaps.end(), own.overlaps.begin(), own.overlaps.end());
     for (ContactPair cp : own.pairs) {
       cp.first += offset;
+      if (cp.overlap >= 0) cp.overlap += overlap_offset;
       ws.pairs.push_back(cp);
     }
   }
@@ -354,7 +360,7 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
       ws.polyhedron_pairs.push_back({a, b, n, skipped});
       continue;
     }
-    detectPair(model, state, ws, a, b, nullptr, ws.points, ws.pairs);
+    detectPair(model, state, ws, a, b, nullptr, ws.points, ws.pairs, ws.overlaps);
   }
   // Planes (half-spaces) against every particle: a bounding-sphere test, then the pairs'
   // contacts, in parallel blocks.
@@ -372,9 +378,10 @@ void narrowphase(const Model& model, const State& state, Workspace& ws) {
     }
   }
   inBlocks(ws, ws.pose_threads, ws.plane_pairs.size(), ws.plane_share,
-           [&](size_t t, std::vector<ContactPoint>& points, std::vector<ContactPair>& pairs) {
+           [&](size_t t, std::vector<ContactPoint>& points, std::vector<ContactPair>& pairs,
+               std::vector<Overlap>& overlaps) {
              const auto [i, p] = ws.plane_pairs[t];
-             detectPair(model, state, ws, i, p, nullptr, points, pairs);
+             detectPair(model, state, ws, i, p, nullptr, points, pairs, overlaps);
            });
 }
 
@@ -697,7 +704,8 @@ void manifold(const Model& model, State& state, Workspace& ws) {
   }
   const size_t first_pair = ws.pairs.size();
   inBlocks(ws, ws.threads, todo.size(), ws.manifold_share,
-           [&](size_t t, std::vector<ContactPoint>& points, std::vector<ContactPair>& pairs) {
+           [&](size_t t, std::vector<ContactPoint>& points, std::vector<ContactPair>& pairs,
+               std::vector<Overlap>& overlaps) {
              const int i = todo[t];
              const int a = pp[i].a, b = pp[i].b;
              const size_t before = pairs.size();
@@ -706,8 +714,8 @@ void manifold(const Model& model, State& state, Workspace& ws) {
                const Workspace::Shortlist& l = ws.shortlists[ws.reuse_of[i]];
                reuse = {ws.shortlist_pool.data() + l.first, l.count};
              }
-             detectPair(model, state, ws, a, b, &pp[i].direction, points, pairs, &ws.gaps[i],
-                        ws.reuse_of[i] >= 0 ? &reuse : nullptr,
+             detectPair(model, state, ws, a, b, &pp[i].direction, points, pairs, overlaps,
+                        &ws.gaps[i], ws.reuse_of[i] >= 0 ? &reuse : nullptr,
                         coherent && ws.reuse_of[i] < 0 ? &ws.fresh_lists[i] : nullptr);
              if (model.options.manifold == ManifoldMethod::Validate) {
                const bool any = pairs.size() > before;
@@ -768,6 +776,7 @@ void collide(const Model& model, State& state, Workspace& ws, Profile* profile) 
   ++ws.collide_count;
   ws.pairs.clear();
   ws.points.clear();
+  ws.overlaps.clear();
   {
     StageTimer t(profile, Stage::Broadphase);
     broadphase(model, state, ws);

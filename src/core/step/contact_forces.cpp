@@ -129,7 +129,8 @@ void volumePairForces(const Model& model, const State& state, Workspace& ws, con
   const Shape& sb = model.shapes[bb.shape];
   const PairParams& p = model.pairs().get(ba.material, bb.material);
   const VolumeLaw law{p.kn, volumeLawArea(sa.volume, sb.type == ShapeType::Plane ? 0 : sb.volume)};
-  const VolumeWrench w = volumeWrench(cp.overlap, law, state.x[a], state.x[b]);
+  const Overlap& overlap = ws.overlaps[cp.overlap];
+  const VolumeWrench w = volumeWrench(overlap, law, state.x[a], state.x[b]);
   ws.contact_force[a] += w.force_a, ws.contact_torque[a] += w.torque_a;
   ws.contact_force[b] += w.force_b, ws.contact_torque[b] += w.torque_b;
   const double inv = (ba.mobility == Mobility::Dynamic ? 1.0 / ba.mass : 0.0) +
@@ -140,7 +141,7 @@ void volumePairForces(const Model& model, const State& state, Workspace& ws, con
   const Vec3 vrel = Vec3(ws.v_pred[b] + ws.w_pred[b].cross(at - state.x[b])) -
                     Vec3(ws.v_pred[a] + ws.w_pred[a].cross(at - state.x[a]));
   const double rate = -vrel.dot(n);  // > 0 approaching
-  const double elastic = law.pressure(cp.overlap.volume) * w.area;
+  const double elastic = law.pressure(overlap.volume) * w.area;
   const uint64_t key = historyKey(a, b, 0);
   const SpringHistory* old = last.find(key);
   const bool onset = old == nullptr;
