@@ -3,7 +3,6 @@
 #include <cstdint>
 #include <vector>
 
-#include "geometry/overlap.h"
 #include "geometry/polyhedron.h"
 
 namespace facet {

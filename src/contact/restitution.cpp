@@ -89,7 +89,7 @@ double hertzRestitution(double a) {
 double hertzDampingFactor(double e) {
   if (!(e > 0 && e <= 1)) throw std::invalid_argument("restitution must be in (0, 1]");
   if (e == 1) return 0;
-  // Each inversion integrates the impact some sixty times (0.2 s); a scene asks for the
+  // Each inversion integrates the impact some sixty times (about 0.2 s); a scene asks for the
   // same few restitutions for each pair of materials, so each is worked out once.
   static std::mutex lock;
   static std::vector<std::pair<double, double>> known;  // (e, damping factor)

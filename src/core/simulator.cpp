@@ -16,13 +16,14 @@ Simulator::Simulator(const Model& model) : model_(model) {
 
 Simulator::~Simulator() = default;
 
-// One step of kick-drift-kick (integrate/integrator.h), as its stages.
 Simulator::ThreadUse Simulator::threadUse() const {
   const ThreadTuner& t = ws_->tuner;
   if (!t.active()) return {ws_->threads, 0, 0};
   return {t.max(), t.stepsOnOne(), t.stepsOnAll()};
 }
 
+// One step of kick-drift-kick (integrate/integrator.h), as its stages; with the thread tuner,
+// timed for it.
 void Simulator::step() {
   if (!state_.forces_current) computeForces();
   ThreadTuner& tuner = ws_->tuner;

@@ -13,6 +13,7 @@
 #include "core/profile.h"
 #include "core/state.h"
 #include "core/thread_tuner.h"
+#include "geometry/overlap.h"
 #include "geometry/types.h"
 
 namespace facet {
