@@ -102,9 +102,9 @@ struct Options {
   // The results are the same bits whatever the count.
   int threads = 0;
   // With more than one thread: time the step on one thread and on all of them now and then,
-  // and use the faster (core/thread_tuner.h). Off by default: on this VM it gained 8 % on
-  // its slow hours and lost on a fast one (README, *The thread tuner*).
-  bool thread_tuning = false;
+  // and use the faster (core/thread_tuner.h); false keeps to `threads`. On this VM it gained
+  // 8 % on its slow hours and cost 2-3 % on its fast ones (README, *The thread tuner*).
+  bool thread_tuning = true;
 };
 
 // Numbers derived from the model when it is built (the stability guard).

@@ -53,7 +53,7 @@ class TableReader {
       if (threads > 1024)
         r.fail("threads", "expected a thread count from 1 to 1024, or 0 for every core");
       sc.options.threads = static_cast<int>(threads);
-      sc.options.thread_tuning = r.flag("thread_tuning", false);
+      sc.options.thread_tuning = r.flag("thread_tuning", true);
       sc.seed = static_cast<uint64_t>(r.integer("seed", 1, 0));
       const long dim = r.integer("dimension", 3, 2);
       if (dim != 2 && dim != 3) r.fail("dimension", "expected 2 or 3");
