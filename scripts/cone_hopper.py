@@ -216,7 +216,10 @@ def study(spec_path, out, chart):
                            yerr=100 * se if se is not None else None,
                            fmt="o" if se is not None else "x", capsize=3,
                            color=colour,
-                           label=r["label"] + ("" if se is not None else " (one run a side: no error)"))
+                           label=r["label"] + ("" if se is not None else
+                                                " (no error bar: the reference has one rate)"
+                                                if ref["flow_se_kg_s"] is None else
+                                                " (no error bar: one rate)"))
     costs = [r["cpu_s_per_run"] for r in rows if r["cpu_s_per_run"]]
     if costs and max(costs) > 5 * min(costs):  # a log axis only over a wide range of costs
         hours = matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")
