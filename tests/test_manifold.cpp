@@ -207,6 +207,68 @@ TEST_CASE("rounded dice pairs: exact manifold equals the brute-force reference",
   CHECK(worst < 1e-12);
 }
 
+TEST_CASE(
+    "segmentGap bounds the distance of two segments from below, and is it when they are apart",
+    "[manifold]") {
+  // The reference: the distance from a point of segment 1 to segment 2 is convex along
+  // segment 1, so a ternary search in long double finds its minimum to ~1e-18 m.
+  using LD = long double;
+  auto reference = [](const Vec3& p1, const Vec3& d1, const Vec3& p2, const Vec3& d2) {
+    auto at = [&](LD s) {  // distance from p1 + s d1 to segment 2
+      LD x[3], t = 0, dd = 0, r = 0;
+      for (int k = 0; k < 3; ++k) x[k] = LD(p1[k]) + s * LD(d1[k]);
+      for (int k = 0; k < 3; ++k) t += (x[k] - LD(p2[k])) * LD(d2[k]), dd += LD(d2[k]) * LD(d2[k]);
+      t = std::clamp(t / dd, LD(0), LD(1));
+      for (int k = 0; k < 3; ++k) {
+        const LD c = LD(p2[k]) + t * LD(d2[k]) - x[k];
+        r += c * c;
+      }
+      return std::sqrt(r);
+    };
+    LD lo = 0, hi = 1;
+    for (int it = 0; it < 200; ++it) {
+      const LD m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+      if (at(m1) < at(m2))
+        hi = m2;
+      else
+        lo = m1;
+    }
+    return double(std::min({at(0), at(1), at((lo + hi) / 2)}));
+  };
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.01, 0.01);
+  auto rnd = [&] { return Vec3(u(rng), u(rng), u(rng)); };
+  int apart = 0, parallel = 0;
+  double worst_over = 0, worst_gap = 0, worst_other = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const Vec3 p1 = rnd(), d1 = rnd();
+    Vec3 p2 = rnd(), d2 = rnd();
+    const int kind = trial % 4;
+    if (kind == 1) d2 = -0.7 * d1;                                 // parallel
+    if (kind == 2) d2 = 1.3 * d1 + 1e-9 * rnd();                   // nearly parallel
+    if (kind == 3) p2 = p1 + 0.4 * d1 + 1e-4 * rnd(), d2 = rnd();  // nearly meeting
+    const double gap = segmentGap(p1, d1, d1.squaredNorm(), p2, d2, d2.squaredNorm());
+    const double ref = reference(p1, d1, p2, d2);
+    // Never above the distance (beyond the reference's own rounding, 1e-17 m here) ...
+    worst_over = std::max(worst_over, gap - ref);
+    // ... and the distance itself when the segments are apart (to 1e-8 of their size,
+    // 1e-10 m: nearly parallel ones lose ~1e-11 m to the rounding of Ericson's quotients).
+    if (ref > 1e-6) {
+      ++apart;
+      parallel += kind == 1 || kind == 2;
+      worst_gap = std::max(worst_gap, ref - gap);
+      if (kind != 2) worst_other = std::max(worst_other, ref - gap);
+    }
+  }
+  INFO(apart << " pairs apart (" << parallel << " parallel or nearly), worst excess " << worst_over
+             << " m, worst shortfall " << worst_gap << " m (" << worst_other
+             << " m but for the nearly parallel)");
+  CHECK(apart > 15000);
+  CHECK(worst_over < 1e-15);
+  CHECK(worst_gap < 1e-10);
+  CHECK(worst_other < 1e-12);
+}
+
 TEST_CASE("rounded dice on a floor and on a box wall: exact depths", "[manifold]") {
   std::mt19937_64 rng(99);
   std::uniform_real_distribution<double> U(0, 1);

@@ -154,6 +154,28 @@ double closestOnCore(const PosedPolyhedron& P, const Vec3& p, Vec3& q, int& kind
   return closestMasked(P, p, ~uint64_t(0), q, kind, index, kInf, false);
 }
 
+double segmentGap(const Vec3& p1, const Vec3& d1, double a, const Vec3& p2, const Vec3& d2,
+                  double e) {
+  const Vec3 r = p1 - p2;
+  const double b = d1.dot(d2), c = d1.dot(r), f = d2.dot(r);
+  const double denom = a * e - b * b;
+  double s = denom > 0 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+  double t = (b * s + f) / e;
+  if (t < 0) {
+    t = 0;
+    s = std::clamp(-c / a, 0.0, 1.0);
+  } else if (t > 1) {
+    t = 1;
+    s = std::clamp((b - c) / a, 0.0, 1.0);
+  }
+  const Vec3 v = (p2 + t * d2) - (p1 + s * d1);
+  const double len = v.norm();
+  if (!(len > 0)) return 0;
+  const Vec3 u = v / len;
+  const double u1 = u.dot(p1), u2 = u.dot(p2);
+  return std::min(u2, u2 + u.dot(d2)) - std::max(u1, u1 + u.dot(d1));
+}
+
 namespace {
 
 // Per-thread scratch of the fast manifold: sized once, reused by every pair.
@@ -389,7 +411,17 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
         }
         continue;
       }
-      if (fresh) fresh->pairs.push_back(static_cast<uint32_t>(E1.index) << 16 | E2.index);
+      if (fresh) {
+        // A pair whose segments lie more than R + L apart cannot touch, and stays out of the
+        // shortlist (the reuse loop's cost is its length) until the bodies have moved that
+        // far; it needs no closest-point test either.
+        const double sep = segmentGap(E1.p, E1.d, E1.len2, E2.p, E2.d, E2.len2);
+        if (sep > RL) {
+          fresh->valid_for = std::min(fresh->valid_for, sep - Rm);
+          continue;
+        }
+        fresh->pairs.push_back(static_cast<uint32_t>(E1.index) << 16 | E2.index);
+      }
       edgeEdge(A, B, R, E1.index, E1.p, E1.d, E1.len2, E2.index, E2.p, E2.d, E2.len2, out);
     }
   }

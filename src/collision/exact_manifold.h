@@ -16,6 +16,14 @@ namespace facet {
 // core), writes the closest point, and the closest feature: kind 0 face, 1 edge, 2 vertex.
 double closestOnCore(const PosedPolyhedron& P, const Vec3& p, Vec3& q, int& kind, int& index);
 
+// A lower bound (m) on the distance between segments [p1, p1 + d1] and [p2, p2 + d2] (a =
+// |d1|^2 and e = |d2|^2, both > 0): their gap along the direction between the points that
+// Ericson's closest-point construction picks (Real-Time Collision Detection, 2005, 5.1.9).
+// Any direction's gap bounds the distance from below, so rounding in that construction only
+// loosens the bound; it is the distance when those are the closest points; 0 if they meet.
+double segmentGap(const Vec3& p1, const Vec3& d1, double a, const Vec3& p2, const Vec3& d2,
+                  double e);
+
 // Appends the contact points of A and B whose depth exceeds -extra (m). Returns the count.
 // When `gap` is given it receives a lower bound (m) on how far the rounded surfaces are
 // apart beyond `extra`: > 0 only when the slab along n already separates the pair (no
