@@ -178,6 +178,15 @@ double segmentGap(const Vec3& p1, const Vec3& d1, double a, const Vec3& p2, cons
 
 namespace {
 
+// A lower bound (m) on the distance from p to core P: its distance beyond the ball that holds
+// the core, or beyond the farthest face plane (the core lies behind every face plane).
+double coreGapBound(const PosedPolyhedron& P, const Vec3& p) {
+  double lb = (p - P.centre).norm() - P.bound;
+  for (size_t f = 0; f < P.normals.size(); ++f)
+    lb = std::max(lb, P.normals[f].dot(p) - P.offsets[f]);
+  return lb;
+}
+
 // Per-thread scratch of the fast manifold: sized once, reused by every pair.
 struct PairScratch {
   std::vector<double> projA, projB;  // vertex . n
@@ -334,11 +343,31 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
     S.listB[nB] = j;
     nB += S.projB[j] <= hiB;
   }
+  // The faces for the polygon tests come from the whole slab, shortlist or not (the same
+  // arithmetic either way).
   const uint64_t maskA = candidateFaces(A, S.listA.data(), nA);
   const uint64_t maskB = candidateFaces(B, S.listB.data(), nB);
   // Rejections beyond R are conservative by a margin of 1e-9 R (rounding).
   const double Rm = R * (1 + 1e-9);
 
+  if (reuse) {
+    // A shortlist: a header (A's vertex count << 16 | B's), the vertices that could come
+    // within R (ascending), then the edge pairs. Its vertices in this step's slab are the
+    // slab's vertices but for ones too far from the other core to touch.
+    const uint32_t* v = reuse->pairs + 1;
+    const int lA = static_cast<int>(reuse->pairs[0] >> 16), lB = reuse->pairs[0] & 0xFFFF;
+    int mA = 0, mB = 0;
+    for (int k = 0; k < lA; ++k) {
+      S.listA[mA] = static_cast<int>(v[k]);
+      mA += S.projA[v[k]] >= loA;
+    }
+    v += lA;
+    for (int k = 0; k < lB; ++k) {
+      S.listB[mB] = static_cast<int>(v[k]);
+      mB += S.projB[v[k]] <= hiB;
+    }
+    nA = mA, nB = mB;
+  }
   vertexContacts(A, B, S.listA.data(), nA, S.listB.data(), nB, maskA, maskB, R, Rm, true,
                  S.vvPartner, out);
   // Edge-edge pairs with interior closest points.
@@ -352,7 +381,8 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
     bool outsideA = false;
     Vec3 p1 = Vec3::Zero(), d1 = Vec3::Zero();
     double a1 = 0;
-    for (int k = 0; k < reuse->count; ++k) {
+    const int first = 1 + static_cast<int>(reuse->pairs[0] >> 16) + (reuse->pairs[0] & 0xFFFF);
+    for (int k = first; k < reuse->count; ++k) {
       const int i = static_cast<int>(reuse->pairs[k] >> 16), j = reuse->pairs[k] & 0xFFFF;
       if (i != last) {
         last = i;
@@ -375,6 +405,7 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
   // be that close (a margin of 1e-9 R keeps the rejection conservative under rounding); the
   // rest get the closest-point test.
   const double L = fresh ? kShortlistMargin : 0.0;
+  const double RL = Rm + L;
   S.candA.resize(nva);
   S.candB.resize(nvb);
   if (fresh) {
@@ -388,6 +419,30 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
       S.candB[j] = S.projB[j] <= hiB + L;
       if (!S.candB[j]) g = std::min(g, S.projB[j] - hiB);
     }
+    // The vertices of the wider slab that could come within R of the other core before the
+    // list runs out; one farther than R + L by a lower bound on its distance is left out, and
+    // bounds the list's validity like the vertices outside the slab (thin cores: none left
+    // out).
+    fresh->pairs.push_back(0);
+    uint32_t counts[2] = {0, 0};
+    for (int side = 0; side < 2; ++side) {
+      const PosedPolyhedron& P = side == 0 ? A : B;
+      const PosedPolyhedron& Q = side == 0 ? B : A;
+      const std::vector<char>& cand = side == 0 ? S.candA : S.candB;
+      for (int i = 0; i < static_cast<int>(P.verts.size()); ++i) {
+        if (!cand[i]) continue;
+        if (!Q.thin) {
+          const double lb = coreGapBound(Q, P.verts[i]);
+          if (lb > RL) {
+            g = std::min(g, lb - Rm);
+            continue;
+          }
+        }
+        fresh->pairs.push_back(static_cast<uint32_t>(i));
+        ++counts[side];
+      }
+    }
+    fresh->pairs[0] = counts[0] << 16 | counts[1];
     fresh->valid_for = g;
   } else {
     for (int i = 0; i < nva; ++i) S.candA[i] = S.projA[i] >= loA;
@@ -395,7 +450,6 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
   }
   candidateEdges(A, S.candA, S.projA, S.edgesA);
   candidateEdges(B, S.candB, S.projB, S.edgesB);
-  const double RL = Rm + L;
   for (const PairScratch::Edge& E1 : S.edgesA) {
     for (const PairScratch::Edge& E2 : S.edgesB) {
       // One branch for the seven tests (| not ||: most pairs pass them all).

@@ -29,16 +29,20 @@ double segmentGap(const Vec3& p1, const Vec3& d1, double a, const Vec3& p2, cons
 // apart beyond `extra`: > 0 only when the slab along n already separates the pair (no
 // points), 0 otherwise. A pair cannot touch before its bodies have moved that far.
 //
-// Edge shortlists carry the edge-edge search across steps. With `fresh`, the search runs in
-// a slab wider by kShortlistMargin and writes the edge pairs that pass its box tests with
-// that margin to spare, and how far (m) the two bodies may move relative to each other
-// before another pair could come within R. With `reuse` (a shortlist still valid), only its
-// pairs are tested: the same points, without the search. (Cores of more than 65 535 edges
-// get no shortlist.)
+// Shortlists carry the search across steps. With `fresh`, the edge-edge search runs in a
+// slab wider by kShortlistMargin and writes the vertices and edge pairs that could come within
+// R before the bodies have moved that margin relative to each other (edge pairs that pass its
+// box tests and whose segments lie within R + margin; vertices in the wider slab within R +
+// margin of the other core by a lower bound), and how far (m) the two bodies may move before
+// any other vertex or edge pair could come within R. With `reuse` (a shortlist still valid),
+// only its features are tested: the same points, without the search. (Cores of more than
+// 65 535 edges get no shortlist.)
 constexpr double kShortlistMargin = 2.5e-4;  // (m)
 struct EdgeShortlist {
-  std::vector<uint32_t> pairs;  // edge of A << 16 | edge of B, in that order
-  double valid_for = 0;         // (m) of summed travel of the two bodies
+  // [0]: A's vertex count << 16 | B's; then A's vertices and B's (ascending), then the edge
+  // pairs (edge of A << 16 | edge of B, in that order).
+  std::vector<uint32_t> pairs;
+  double valid_for = 0;  // (m) of summed travel of the two bodies
 };
 struct EdgeList {
   const uint32_t* pairs = nullptr;
