@@ -312,3 +312,56 @@ TEST_CASE("mesh walls: a rounded die in a triangulated V feels the two planes", 
   CHECK(count == 24);
   CHECK(bad == 0);
 }
+
+TEST_CASE(
+    "mesh walls: rounded dice tumbling across a triangulated floor get the manifold of "
+    "full enumeration every step",
+    "[mesh][coherence]") {
+  // The coherent manifold's shortlists (edge pairs and vertices carried over steps) against
+  // every vertex and every edge pair, each step, where one side is a flat triangle (a thin
+  // core, whose two faces bound the distance of the dice's vertices to it): five kinds of
+  // die thrown spinning across the triangles' edges and vertices. (It fails when the
+  // vertices' distance bound is overstated by 0.24 mm.)
+  PlaneRig grid;  // writes grid_plane.obj
+  const std::string scene = scratch("dice_on_grid.toml");
+  std::ofstream out(scene);
+  out << "[scene]\nname = \"dice_on_grid\"\ndt = 1e-5\nstages = [\"run\"]\n"
+         "[method]\nmanifold = \"validate\"\n"
+         "[[material]]\nname = \"m\"\ndensity = 1000\nkn = 1e4\nrestitution = 0.5\n"
+         "friction = 0.3\n";
+  const char* kinds[] = {"d4", "d6", "d8", "d10", "d20"};
+  int k = 0;
+  for (const char* d : kinds) {
+    const std::string file = std::string(FACET_SOURCE_DIR) + "/shapes/" + d + "_rounded.obj";
+    out << "[[particles]]\nname = \"" << d << "\"\nshape = \"" << file
+        << "\"\ncount = 1\nmaterial = \"m\"\npositions = [[" << -0.05 + 0.02 * k << ", "
+        << 0.01 * (k % 2) << ", 0.03]]\n";
+    ++k;
+  }
+  out << "[[wall]]\ntype = \"mesh\"\nfile = \"grid_plane.obj\"\nmaterial = \"m\"\n";
+  out.close();
+  Scene sc = loadScene(scene);
+  BuiltScene b;
+  buildScene(sc, b);
+  REQUIRE(b.model.options.manifold == ManifoldMethod::Validate);
+  Simulator sim(b.model);
+  for (size_t i = 0; i < b.particles.size(); ++i) {
+    const int p = b.particles[i];
+    const double t = 1.3 * static_cast<double>(i);
+    const Quat q(Eigen::AngleAxisd(t, Vec3(std::sin(t), std::cos(t), 0.7).normalized()));
+    sim.setPose(p, Vec3(-0.05 + 0.02 * static_cast<double>(i), 0.01 * (i % 2), 0.012), q);
+    sim.setVelocity(p, Vec3(0.3, 0.1 * std::cos(t), -0.2));
+    sim.setAngularVelocity(p, 15 * Vec3(std::cos(t), std::sin(t), 0.3));
+  }
+  long thin_pairs = 0;
+  for (int step = 0; step < 10000; ++step) {
+    INFO("step " << step);
+    REQUIRE_NOTHROW(sim.step());
+    for (const ContactPair& cp : sim.contactPairs())
+      thin_pairs += b.model.shapes[b.model.bodies[cp.a].shape].thin ||
+                    b.model.shapes[b.model.bodies[cp.b].shape].thin;
+  }
+  INFO(thin_pairs << " die-triangle contacts over the steps");
+  CHECK(k == 5);
+  CHECK(thin_pairs > 5 * 5000);  // on the floor more than half the time, not in the air
+}

@@ -421,8 +421,8 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
     }
     // The vertices of the wider slab that could come within R of the other core before the
     // list runs out; one farther than R + L by a lower bound on its distance is left out, and
-    // bounds the list's validity like the vertices outside the slab (thin cores: none left
-    // out).
+    // bounds the list's validity like the vertices outside the slab. (A thin core's two faces
+    // bound it too: it lies in their common plane.)
     fresh->pairs.push_back(0);
     uint32_t counts[2] = {0, 0};
     for (int side = 0; side < 2; ++side) {
@@ -431,12 +431,10 @@ int roundedPairContacts(const PosedPolyhedron& A, const PosedPolyhedron& B, cons
       const std::vector<char>& cand = side == 0 ? S.candA : S.candB;
       for (int i = 0; i < static_cast<int>(P.verts.size()); ++i) {
         if (!cand[i]) continue;
-        if (!Q.thin) {
-          const double lb = coreGapBound(Q, P.verts[i]);
-          if (lb > RL) {
-            g = std::min(g, lb - Rm);
-            continue;
-          }
+        const double lb = coreGapBound(Q, P.verts[i]);
+        if (lb > RL) {
+          g = std::min(g, lb - Rm);
+          continue;
         }
         fresh->pairs.push_back(static_cast<uint32_t>(i));
         ++counts[side];
