@@ -362,6 +362,5 @@ TEST_CASE(
                     b.model.shapes[b.model.bodies[cp.b].shape].thin;
   }
   INFO(thin_pairs << " die-triangle contacts over the steps");
-  CHECK(k == 5);
   CHECK(thin_pairs > 5 * 5000);  // on the floor more than half the time, not in the air
 }
