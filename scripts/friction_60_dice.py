@@ -2,9 +2,11 @@
 """The dice hopper's friction sweep against mu (scenes/studies/friction_60_dice.toml): from
 the runs.csv that `scripts/study.py SPEC --merge-only --out DIR` writes, the flow rate of the
 runs that emptied (mean and standard error), the share blocked (Wilson 95 %) and the packing
-height, each against the friction coefficient.
+height, each against the friction coefficient; with --table, the report's markdown table
+(besides, the flow rate against the study's mu = 0.28, how much had left when the blocked
+runs arched, and the runs whose flow ended with dice left on the wedge).
 
-    /usr/bin/python3 scripts/friction_60_dice.py DIR/runs.csv --out CHART.png
+    /usr/bin/python3 scripts/friction_60_dice.py DIR/runs.csv --out CHART.png [--table]
 """
 import argparse
 import collections
@@ -25,10 +27,44 @@ def msem(v):
             else math.nan)
 
 
+def percent_range(values):
+    lo, hi = 100 * min(values), 100 * max(values)
+    d = 1 if hi < 10 else 0
+    return f"{lo:.{d}f} %" if round(lo, d) == round(hi, d) else f"{lo:.{d}f}-{hi:.{d}f} %"
+
+
+def print_table(by, mus, flow, blocked, packing, reference=0.28):
+    """The report's table: one row per friction; errors are one standard error, the ratio
+    against the reference carries both settings' errors (first order)."""
+    rf, ef = flow[mus.index(reference)]
+    print("| mu | packing height | flow rate of the runs that emptied | against mu = 0.28 | "
+          "blocked (Wilson 95 %) | flow ended, dice left on the wedge |")
+    print("|---|---|---|---|---|---|")
+    for mu, (f, e), (_, lo, hi, n), (h, eh) in zip(mus, flow, blocked, packing):
+        rs = by[mu]
+        done = sum(r["status"] in ("complete", "stopped") for r in rs)
+        if mu == reference:
+            against = "reference"
+        else:
+            q = f / rf
+            eq = q * math.hypot(e / f, ef / rf)
+            against = f"{100 * (q - 1):+.1f} % +- {100 * eq:.1f} %"
+        arched = [float(r["fraction"]) for r in rs if r["status"] == "blocked"]
+        left = [1 - float(r["fraction"]) for r in rs if r["status"] == "stopped"]
+        b = f"{len(arched)} of {n} ({lo:.2f}-{hi:.2f})"
+        if arched:
+            b += f", after {percent_range(arched)}"
+        w = f"{len(left)} ({percent_range(left)})" if left else "0"
+        name = f"{mu:g} (the study's)" if mu == reference else f"{mu:g}"
+        print(f"| {name} | {h:.4f} +- {eh:.4f} m | {f:.3f} +- {e:.3f} kg/s ({done}) | "
+              f"{against} | {b} | {w} |")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("runs")
     ap.add_argument("--out", required=True)
+    ap.add_argument("--table", action="store_true", help="print the report's markdown table")
     a = ap.parse_args()
     by = collections.defaultdict(list)
     with open(a.runs) as f:
@@ -46,6 +82,8 @@ def main():
         print(f"mu {mu:g}: {len(rs)} runs, flow {flow[-1][0]:.4g} +- {flow[-1][1]:.2g} kg/s "
               f"({len(done)} emptied), blocked {k} [{blocked[-1][1]:.2f}, "
               f"{blocked[-1][2]:.2f}], packing {packing[-1][0]:.4f} +- {packing[-1][1]:.4f} m")
+    if a.table:
+        print_table(by, mus, flow, blocked, packing)
     fig, ax = plt.subplots(1, 3, figsize=(12, 3.8), dpi=120)
     ax[0].errorbar(mus, [f[0] for f in flow], yerr=[f[1] for f in flow], fmt="o-", capsize=4)
     ax[0].set_ylabel("flow rate of the runs that emptied (kg/s)")
