@@ -628,15 +628,17 @@ def clogging(spec, name, out, seeds, results, spec_dir):
 
     def write_csv(path, new_rows, key):
         """Writes new_rows into the CSV at path, replacing the rows of the same particle set
-        (another study may hold the others), whole: written beside it, then renamed."""
-        old, fields = [], list(new_rows[0].keys())
-        for r in new_rows:
-            fields += [k for k in r if k not in fields]
+        (another study may hold the others), whole: written beside it, then renamed. The
+        file's columns keep their order, new ones appended, so merging one study again does
+        not reorder what another wrote."""
+        old, fields = [], []
         if os.path.exists(path):
             with open(path) as f:
                 reader = csv.DictReader(f)
                 old = [r for r in reader if r.get(key) != str(particles)]
-                fields += [k for k in (reader.fieldnames or []) if k not in fields]
+                fields = list(reader.fieldnames or [])
+        for r in new_rows:
+            fields += [k for k in r if k not in fields]
         merged = old + [{k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()}
                         for r in new_rows]
         def number(v):
@@ -803,6 +805,17 @@ def clogging(spec, name, out, seeds, results, spec_dir):
               f"{r['complete']}/{r['runs']} complete, {r['blocked']} blocked, "
               f"{r['out_of_time']} out of time, {r['failed']} failed; p = {r['p_complete']:.2f} "
               f"[{r['ci_low']:.2f}, {r['ci_high']:.2f}]")
+    # The same counts as the report's markdown table: complete/runs, one row per curve.
+    orifices = sorted({r["orifice_m"] for r in rows})
+    print("  | " + ("half-angle" if gkey == "hopper.half_angle" else gcol) + " | " +
+          " | ".join(f"{100 * o:g} cm" for o in orifices) + " |", file=sys.stderr)
+    print("  |---|" + "---|" * len(orifices), file=sys.stderr)
+    for f in fits:
+        cells = {r["orifice_m"]: f"{r['complete']}/{r['runs']}" for r in rows
+                 if r[gcol] == f[gcol]}
+        head = f"{f[gcol]} deg" if gkey == "hopper.half_angle" else str(f[gcol])
+        print(f"  | {head} | " + " | ".join(cells.get(o, "-") for o in orifices) + " |",
+              file=sys.stderr)
 
 
 class Progress:
