@@ -7,6 +7,7 @@
 #include <fstream>
 #include <memory>
 
+#include "contact/restitution.h"
 #include "core/simulator.h"
 #include "geometry/dice.h"
 #include "run/runner.h"
@@ -126,8 +127,8 @@ TEST_CASE("tunnelling through a thin wall: the closed-form speed, and the guards
   CHECK(res.outcome == Outcome::Complete);
   CHECK(finalX("fast", 1.1 * vpass, 20, &res) > 0.005);
   CHECK(res.outcome == Outcome::Complete);  // the failure: nothing said
-  // With the default overlap guard (20 % of the smaller size, here the 2 mm wall's half
-  // thickness) the same throw is stopped.
+  // With the default overlap guard (20 % of the particle's size, here 1 mm of the sphere's
+  // 5 mm radius, against a pass at 6 mm) the same throw is stopped.
   finalX("guarded", 1.1 * vpass, 0.2, &res);
   CHECK(res.outcome == Outcome::BlowUp);
   CHECK_THAT(res.message, Contains("overlap"));
@@ -136,6 +137,45 @@ TEST_CASE("tunnelling through a thin wall: the closed-form speed, and the guards
   finalX("jump", 1.2 * (2 * r + t) / 2e-5, 20, &res, -0.007);
   CHECK(res.outcome == Outcome::BlowUp);
   CHECK_THAT(res.message, Contains("pass through a wall unseen"));
+}
+
+TEST_CASE("a soft sphere pressed deep into a thin gate rebounds: the guard is the particle's",
+          "[failure]") {
+  // The seed study's gumball (2 cm, 1340 kg/m^3, kn = 5e4 N/m, e = 0.59) thrown at 5 m/s at a
+  // 1 cm thick box wall, as a sphere of its pour meets the gate. The linear spring-dashpot's
+  // deepest overlap is (v / w_n) exp(-z / sqrt(1 - z^2) atan(sqrt(1 - z^2) / z)), z the
+  // damping ratio of e for the dashpot that never pulls (contact/restitution.h): 1.29 mm, past a
+  // fifth of the wall's 5 mm half-thickness (the guard until 2026-12-24, which stopped one run of
+  // 540 in the spheres' critical-orifice grid as a blow-up) and far from the 15 mm at which the
+  // sphere would pass through.
+  const double r = 0.01, m = 1340 * 4.0 / 3.0 * kPi * r * r * r, kn = 5e4, e = 0.59, v = 5;
+  const double z = linearDampingRatio(e);
+  const double s = std::sqrt(1 - z * z);
+  const double deepest = v / std::sqrt(kn / m) * std::exp(-z / s * std::atan(s / z));
+  const double face = -0.005;  // the wall's near face (m)
+  const std::string text =
+      "[scene]\nstages = [\"run\"]\ngravity = [0, 0, 0]\ndt = 1e-5\n"
+      "[[material]]\nname = \"m\"\ndensity = 1340\nkn = 5e4\nkt_over_kn = 0\n"
+      "restitution = 0.59\nfriction = 0\n"
+      "[[particles]]\nshape = \"sphere\"\ndiameter = 0.02\nmaterial = \"m\"\n"
+      "positions = [[-0.0155, 0, 0]]\nvelocity = [5, 0, 0]\n"
+      "[[wall]]\ntype = \"box\"\ncenter = [0, 0, 0]\nhalf_extents = [0.005, 0.05, 0.05]\n"
+      "material = \"m\"\n[run]\nduration = 0.004\n";
+  const auto l = loadText("soft_gate", text);
+  double depth = 0, vx = 0;
+  Probe probe(0, [&](const Model&, const State& st) {
+    const int i = l->built.particles[0];
+    depth = std::max(depth, st.x[i].x() + r - face);
+    vx = st.v[i].x();
+  });
+  RunOptions o;
+  o.observers.push_back(&probe);
+  const RunResult res = runScene(l->scene, l->built, o);
+  INFO(res.message);
+  REQUIRE(res.outcome == Outcome::Complete);
+  CHECK(deepest > 0.2 * 0.005);                  // the old guard's limit
+  CHECK_THAT(depth, WithinRel(deepest, 0.005));  // 1e-5 measured
+  CHECK_THAT(-vx, WithinRel(e * v, 0.01));       // rebounds with the input restitution
 }
 
 TEST_CASE("a rounded die thrown at a wall: the rebound is right or the run stops", "[failure]") {

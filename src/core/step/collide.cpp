@@ -20,6 +20,20 @@
 namespace facet {
 namespace {
 
+// The overlap guard's length: max_overlap_fraction of the smaller particle's size. Against a
+// wall (a body that is not dynamic) the particle's own size, whatever the wall's thickness: a
+// particle of size r comes out through a wall of half-thickness h only at a depth of r + h,
+// so a thin wall needs no tighter guard, and the seed study's soft springs press a 2 cm
+// sphere falling 0.5 m (3.1 m/s) about 1 mm into its gate, whose half-thickness of 5 mm gave a
+// limit of 1 mm until 2026-12-24.
+double overlapLimit(const Model& model, int a, int b) {
+  const bool da = model.bodies[a].mobility == Mobility::Dynamic;
+  const bool db = model.bodies[b].mobility == Mobility::Dynamic;
+  const double size =
+      da == db ? std::min(model.bodySize(a), model.bodySize(b)) : model.bodySize(da ? a : b);
+  return size * model.options.max_overlap_fraction;
+}
+
 // The contacts of one pair, appended to `points` (and `pairs` when there are any; a volume
 // law pair's overlap to `overlaps`). `dir` guides a rounded polyhedron pair's manifold
 // (a -> b). Reads ws.posed() only for bodies already posed this step when called from the
@@ -60,14 +74,13 @@ void detectPair(const Model& model, const State& state, Workspace& ws, int a, in
     cp.overlap = static_cast<int>(overlaps.size());
     overlaps.push_back(o);
     pairs.push_back(cp);
-    const double limit =
-        std::min(model.bodySize(a), model.bodySize(b)) * model.options.max_overlap_fraction;
+    const double limit = overlapLimit(model, a, b);
     if (c.depth > limit) {
       std::ostringstream s;
       s << "overlap volume " << o.volume << " m^3 between body " << a << " (" << sa.name
         << ") and body " << b << " (" << sb.name << "), a depth " << c.depth
         << " m over the pair's reference area, exceeds the limit " << limit
-        << " m (max_overlap_fraction of the smaller body's size); the time step is too large "
+        << " m (max_overlap_fraction of the smaller particle's size); the time step is too large "
            "or the impact too fast for this stiffness";
       blowUp(state, s.str());
     }
@@ -120,10 +133,9 @@ void detectPair(const Model& model, const State& state, Workspace& ws, int a, in
   const int count = static_cast<int>(points.size()) - first;
   if (count == 0) return;
   pairs.push_back({a, b, first, count});
-  // The overlap guard: deeper than a fraction of the smaller body, or rounded cores that
-  // intersect, means the step is too long for the stiffness.
-  const double limit =
-      std::min(model.bodySize(a), model.bodySize(b)) * model.options.max_overlap_fraction;
+  // The overlap guard: deeper than a fraction of the smaller particle (overlapLimit), or
+  // rounded cores that intersect, means the step is too long for the stiffness.
+  const double limit = overlapLimit(model, a, b);
   for (int k = first; k < first + count; ++k) {
     const double d = points[k].depth;
     const bool coreHit = sa.type == ShapeType::Polyhedron && sb.type == ShapeType::Polyhedron &&
@@ -137,7 +149,7 @@ void detectPair(const Model& model, const State& state, Workspace& ws, int a, in
         s << "the sum of their rounding radii " << sa.sweep_radius + sb.sweep_radius
           << " m (their cores intersect)";
       else
-        s << "the limit " << limit << " m (max_overlap_fraction of the smaller body's size)";
+        s << "the limit " << limit << " m (max_overlap_fraction of the smaller particle's size)";
       s << "; the time step is too large or the impact too fast for this stiffness";
       blowUp(state, s.str());
     }
