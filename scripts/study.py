@@ -501,7 +501,8 @@ def clogging(spec, name, out, seeds, results, spec_dir):
     ended with only dead zones beside the orifice: no particle centre within half the orifice
     of its middle), blocked (no particle left for [discharge] blocked_after with particles
     resting over the orifice: an arch) or out of time ([discharge] max_time); anything else
-    (a guard, an error) is counted as failed and shown. Per grid point: the probability of a
+    (a guard, an error) is counted as failed, shown, and left out of the runs the
+    probability is over. Per grid point: the probability of a
     complete discharge with its 95 % Wilson interval and the flow rate of the complete runs.
     Per particle set and half-angle: B0 (the largest orifice with no complete discharge), B100
     (the smallest with every discharge complete; both by the definition of seeds.md study 1),
@@ -541,15 +542,25 @@ def clogging(spec, name, out, seeds, results, spec_dir):
         flows = [r.get("flow_rate_kg_per_s") for r in runs
                  if r.get("status") in ("complete", "stopped") and r.get("flow_rate_kg_per_s")]
         complete = sum(x in ("complete", "stopped") for x in status)
-        lo, hi = wilson(complete, len(runs))
+        # A failed run (a guard stopped it, or an error) says nothing about the discharge: it
+        # is counted apart and left out of `runs` and of the probability.
+        failed = [(sd, r.get("message", "")) for sd, r in zip(
+            [sd for sd in seeds if (st["label"], sd) in results], runs)
+            if r.get("status") not in ("complete", "stopped", "blocked", "time limit")]
+        for sd, msg in failed:
+            print(f"study {name}: {st['label']}, seed {sd} failed and is left out of the "
+                  f"statistics: {msg}", file=sys.stderr)
+        classified = len(runs) - len(failed)
+        if not classified:
+            continue
+        lo, hi = wilson(complete, classified)
         rows.append({
             "particles": particles, gcol: half, "orifice_m": v["hopper.orifice"],
-            "runs": len(runs), "complete": complete,
+            "runs": classified, "complete": complete,
             "blocked": sum(x == "blocked" for x in status),
             "out_of_time": sum(x == "time limit" for x in status),
-            "failed": sum(x not in ("complete", "stopped", "blocked", "time limit")
-                          for x in status),
-            "p_complete": complete / len(runs), "ci_low": lo, "ci_high": hi,
+            "failed": len(failed),
+            "p_complete": complete / classified, "ci_low": lo, "ci_high": hi,
             "flow_mean_kg_s": statistics.fmean(flows) if flows else math.nan,
             "flow_sem_kg_s": statistics.stdev(flows) / math.sqrt(len(flows))
             if len(flows) > 1 else math.nan,
