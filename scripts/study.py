@@ -830,22 +830,24 @@ def clogging(spec, name, out, seeds, results, spec_dir):
 
 
 class Progress:
-    """Runs done, running and left, and the time left at the CPU time per run so far."""
+    """Runs done, running and left, and the time left at the CPU time per run so far. Runs
+    found done before (`to_make` leaves them out) count as done, never as left."""
 
     def __init__(self, total, workers, prefix=""):
         self.total, self.workers, self.prefix = total, max(1, workers), prefix
         self.done = 0
+        self.to_make = total  # runs this call makes: set by run_jobs once it knows
         self.cpu = []  # of the runs made by this call (not those found done)
 
     def report(self, key, r, reused):
         self.done += 1
         if not reused:
             self.cpu.append(r.get("cpu_time_s") or r.get("wall_time_s") or 0)
-        left = self.total - self.done
+        left = self.to_make - len(self.cpu)
         running = min(self.workers, left)
         eta = ""
         if self.cpu and left:
-            sec = statistics.fmean(self.cpu) * left / self.workers
+            sec = statistics.fmean(self.cpu) * left / min(self.workers, left)
             eta = f", about {sec / 60:.0f} min left" if sec >= 90 else f", about {sec:.0f} s left"
         how = "done before" if reused else f"{r.get('cpu_time_s') or 0:.1f} s CPU"
         if not reused and (r.get("pieces") or 1) > 1:
@@ -907,13 +909,17 @@ def run_jobs(jobs, workers, progress):
     results = {}
     with concurrent.futures.ThreadPoolExecutor(max_workers=workers) as ex:
         futs = {}
-        for key, a in jobs:
-            reused = done_before(a[2], run_record(a[1], a[3], a[4], a[5]))
-            futs[ex.submit(run_one, *a)] = (key, reused)
+        reused = [done_before(a[2], run_record(a[1], a[3], a[4], a[5])) for _, a in jobs]
+        progress.to_make = len(jobs) - sum(reused)
+        if sum(reused):
+            print(f"  {progress.prefix}{sum(reused)} of {len(jobs)} runs done before; "
+                  f"{progress.to_make} to make", file=sys.stderr, flush=True)
+        for (key, a), was in zip(jobs, reused):
+            futs[ex.submit(run_one, *a)] = (key, was)
         for fut in concurrent.futures.as_completed(futs):
-            key, reused = futs[fut]
+            key, was = futs[fut]
             results[key] = fut.result()
-            progress.report(key, results[key], reused)
+            progress.report(key, results[key], was)
     return results
 
 
