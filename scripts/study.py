@@ -912,7 +912,7 @@ def run_jobs(jobs, workers, progress):
         reused = [done_before(a[2], run_record(a[1], a[3], a[4], a[5])) for _, a in jobs]
         progress.to_make = len(jobs) - sum(reused)
         if sum(reused):
-            print(f"  {progress.prefix}{sum(reused)} of {len(jobs)} runs done before; "
+            print(f"  {progress.prefix}{sum(reused)} of {len(jobs)} runs finished already; "
                   f"{progress.to_make} to make", file=sys.stderr, flush=True)
         for (key, a), was in zip(jobs, reused):
             futs[ex.submit(run_one, *a)] = (key, was)
