@@ -255,7 +255,8 @@ def main():
     fig, ax = plt.subplots(figsize=(6.5, 4), dpi=120)
     for j, h in enumerate(angles):
         for p, ls in (("dice", "o-"), ("spheres", "s--")):
-            rows = [r for r in pattern if r["particles"] == p and r["half_angle_deg"] == h]
+            rows = [r for r in pattern if r["particles"] == p and r["half_angle_deg"] == h
+                    and r["runs"] >= 3]
             ax.errorbar([100 * r["orifice_m"] for r in rows],
                         [r["wall_to_centre_speed"] for r in rows],
                         yerr=[r["wall_to_centre_speed_sem"] for r in rows], fmt=ls,
@@ -266,8 +267,8 @@ def main():
                  fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=3, loc="center")
-    fig.text(0.01, 0.01, "runs that reached half the mass out; bars: standard errors",
-             fontsize=7)
+    fig.text(0.01, 0.01, "over the runs that reached half the mass out, where at least three "
+             "did (the CSV has every point); bars: standard errors", fontsize=7)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     fig.savefig(os.path.join(a.charts, "comparisons_flow_pattern.png"))
 
