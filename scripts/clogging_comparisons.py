@@ -35,6 +35,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from study import at_time  # noqa: E402  (scripts/study.py, beside this file)
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 STUDIES = os.path.join(HERE, "..", "scenes", "studies")
 KINDS = ["d4", "d6", "d8", "d10", "d20"]
@@ -63,16 +65,6 @@ def load(archive, particles):
                      "orifice": float(keys["hopper.orifice"]), "seed": rec["seed"],
                      "status": s["status"], "summary": s, "curve": curve})
     return runs
-
-
-def at(curve, t):
-    """The curve at time t, linear between samples, its last value after it ends."""
-    if t >= curve[-1][0]:
-        return curve[-1][1]
-    for (t0, f0), (t1, f1) in zip(curve, curve[1:]):
-        if t1 >= t:
-            return f0 if t1 == t0 else f0 + (f1 - f0) * (t - t0) / (t1 - t0)
-    return curve[-1][1]
 
 
 def first_time(curve, level):
@@ -131,7 +123,7 @@ def main():
             rs = [r for r in by[(p, h)] if abs(r["orifice"] - a.orifice) < 1e-9]
             if not rs:
                 continue
-            vals = [[at(r["curve"], t) for r in rs] for t in grid]
+            vals = [[at_time(r["curve"], t) for r in rs] for t in grid]
             curves[(p, h)] = ([statistics.fmean(v) for v in vals],
                               [statistics.stdev(v) if len(v) > 1 else 0.0 for v in vals], rs)
             row = {"particles": p, "half_angle_deg": h, "orifice_m": a.orifice, "runs": len(rs),
