@@ -40,6 +40,7 @@ B100 and a logistic fit of that probability against the orifice (see clogging())
 """
 import argparse
 import bisect
+import collections
 import concurrent.futures
 import csv
 import importlib.util
@@ -441,6 +442,15 @@ def at_time(c, t):
     return f0 + (f1 - f0) * (t - t0) / (t1 - t0) if t1 > t0 else f1
 
 
+def first_time(c, level):
+    """When a curve [(time, fraction)] first reaches level, linear between samples; None if
+    it never does."""
+    for (t0, f0), (t1, f1) in zip(c, c[1:]):
+        if f1 >= level:
+            return t1 if f1 == f0 else t0 + (level - f0) * (t1 - t0) / (f1 - f0)
+    return None
+
+
 def curve_gap(a, b):
     """Largest difference in fraction discharged between two curves, over the union of times."""
     if not a or not b:
@@ -667,18 +677,29 @@ def clogging(spec, name, out, seeds, results, spec_dir):
         os.replace(path + ".partial", path)
 
     # The same runs, for the study's other comparisons: per grid point the packing before
-    # opening (height, how the dice lie), the flow pattern at half the mass out, and the
-    # discharge curve on the experiment's clock (past the orifice) as a mean with its spread.
+    # opening (height, free surface, how the dice lie), the flow pattern at half the mass
+    # out, and the discharge curve on the experiment's clock (past the orifice) as a mean
+    # with its spread and the times to 10 % and 50 %. Over the classified runs, as above: a
+    # run a guard stopped has no discharge to compare.
+    def values(vals):
+        return [v for v in vals if v is not None and not math.isnan(v)]
+
     def msem(vals):
-        vals = [v for v in vals if v is not None and not math.isnan(v)]
+        vals = values(vals)
         if not vals:
             return math.nan, math.nan
         return statistics.fmean(vals), (statistics.stdev(vals) / math.sqrt(len(vals))
                                         if len(vals) > 1 else math.nan)
-    extra, curves = [], []
+
+    def spread(vals):
+        vals = values(vals)
+        return statistics.stdev(vals) if len(vals) > 1 else math.nan
+    extra, curves, surfaces = [], [], []
     for st in spec["setting"]:
         v = st.get("values", {})
         runs = [results[(st["label"], sd)] for sd in seeds if (st["label"], sd) in results]
+        runs = [r for r in runs if r.get("status") in ("complete", "stopped", "blocked",
+                                                       "time limit")]
         if not runs:
             continue
         half = group_of(st)
@@ -701,15 +722,33 @@ def clogging(spec, name, out, seeds, results, spec_dir):
                     for e in (r.get("packing") or {}).get("orientation", []):
                         if e["set"] == set_ and e["particles"]:
                             vals.append(e[key] / e["particles"])
-                row[f"{name_}_{set_}"] = msem(vals)[0]
+                row[f"{name_}_{set_}"], row[f"{name_}_{set_}_sem"] = msem(vals)
         fp = [r.get("flow_pattern_at_half") or {} for r in runs]
-        row["wall_to_centre_speed"], row["wall_to_centre_speed_sem"] = msem(
-            [f.get("wall_to_centre_speed") for f in fp if f])
+        speeds = values([f.get("wall_to_centre_speed") for f in fp if f])
+        row["wall_to_centre_speed"], row["wall_to_centre_speed_sem"] = msem(speeds)
+        row["wall_to_centre_runs"] = len(speeds)  # the runs that got to half the mass out
         row["first_through_s"], _ = msem([r.get("first_through_orifice_after_opening_s")
                                           for r in runs])
-        extra.append(row)
         cs = [r.get("curve_past_orifice") or r.get("curve") for r in runs]
         cs = [c for c in cs if c]
+        for level in (0.1, 0.5):
+            ts = values([first_time(c, level) for c in cs])
+            col = f"t{round(100 * level)}"
+            row[f"{col}_runs"] = len(ts)
+            row[f"{col}_mean_s"] = statistics.fmean(ts) if ts else math.nan
+            row[f"{col}_sd_s"] = spread(ts)
+        row["final_fraction_mean"] = msem([c[-1][1] for c in cs])[0]
+        extra.append(row)
+        profile = collections.defaultdict(list)
+        for r in runs:
+            for x, z in (r.get("packing") or {}).get("free_surface_x_z_m", []):
+                profile[round(x, 6)].append(z)
+        for x in sorted(profile):
+            surfaces.append({"particles": particles, gcol: half,
+                             "orifice_m": v["hopper.orifice"], "x_m": x,
+                             "runs": len(profile[x]),
+                             "surface_z_mean_m": statistics.fmean(profile[x]),
+                             "surface_z_sd_m": spread(profile[x])})
         if cs:
             t_end = max(c[-1][0] for c in cs)
             for i in range(int(t_end / 0.02) + 1):
@@ -738,6 +777,8 @@ def clogging(spec, name, out, seeds, results, spec_dir):
             write_csv(beside(path, "packing_and_flow"), extra, "particles")
         if curves:
             write_csv(beside(path, "discharge_curves"), curves, "particles")
+        if surfaces:
+            write_csv(beside(path, "free_surface"), surfaces, "particles")
     # Against another particle set in the same results file (the dice study's spheres): the
     # ratio of the flow rates of the complete runs at each half-angle and orifice both have,
     # with its standard error (first order: the two relative errors added in quadrature).

@@ -32,7 +32,8 @@ for r in csv.DictReader(open(sys.argv[1])):
     print(r)
 PY
 }
-for t in critical_orifice critical_orifice_fit packing_and_flow discharge_curves; do
+for t in critical_orifice critical_orifice_fit packing_and_flow discharge_curves free_surface; do
+  [ -s "$scratch/local/$t.csv" ] || fail "the local run wrote no $t.csv"
   for way in mpi shard; do
     diff <(strip "$scratch/local/$t.csv") <(strip "$scratch/$way/$t.csv") >/dev/null \
       || fail "$t.csv: $way differs from the local run"
@@ -95,7 +96,7 @@ cp -r "$scratch/checkout1/archive" "$scratch/checkout2/"
 $py "$src/scripts/study.py" "$scratch/checkout2/spec.toml" --facet "$facet" --out "$scratch/arch2" >/dev/null 2>"$scratch/arch2.log" \
   || fail "the study from the archive"
 [ "$(grep -c "done before" "$scratch/arch2.log")" = 18 ] || fail "the archived runs were run again"
-for t in critical_orifice critical_orifice_fit packing_and_flow discharge_curves; do
+for t in critical_orifice critical_orifice_fit packing_and_flow discharge_curves free_surface; do
   diff "$scratch/arch1/$t.csv" "$scratch/arch2/$t.csv" >/dev/null || fail "$t.csv: the archive's merge differs"
   diff <(strip "$scratch/arch1/$t.csv") <(strip "$scratch/mpi/$t.csv") >/dev/null || fail "$t.csv: the archived study differs from the local run"
 done
