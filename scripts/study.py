@@ -22,14 +22,16 @@ and keeps each run's outputs in DIR/runs/.
 
 Ensembles: `[grid]` gives lists of values for `--set` keys (e.g. hopper.orifice = [0.06,
 0.07]); every combination, with the overrides in `set` and each [[setting]] if any, is run for
-every seed (`seeds = 20` means 1 to 20). Every run is independent, and each finished run keeps
-its summary and the overrides it ran with in DIR/runs/: rerunning the command skips those
-(`--fresh` reruns them), so a grid can be run in pieces, over days. The outputs are merged in
-the spec's order, whatever order the runs finished in. Runs go one per core (--jobs), over the
-ranks of an MPI job (`mpirun -np N /usr/bin/python3 scripts/study.py SPEC --mpi`: Debian's
-OpenMPI and python3-mpi4py; DIR on a filesystem every rank sees), or in shards for a batch
-scheduler's job array (`--shard K/N`: runs K, K + N, K + 2N, ... of the grid; a last call
-without --shard, or the shard that finds every run done, writes the merged outputs).
+every seed (`seeds = 20` means 1 to 20); each [[extra_grid]] table (the same keys) adds its
+combinations, e.g. larger orifices at one half-angle only. Every run is independent, and each
+finished run keeps its summary and the overrides it ran with in DIR/runs/: rerunning the
+command skips those (`--fresh` reruns them), so a grid can be run in pieces, over days. The
+outputs are merged in the spec's order, whatever order the runs finished in. Runs go one per
+core (--jobs), over the ranks of an MPI job (`mpirun -np N /usr/bin/python3 scripts/study.py
+SPEC --mpi`: Debian's OpenMPI and python3-mpi4py; DIR on a filesystem every rank sees), or in
+shards for a batch scheduler's job array (`--shard K/N`: runs K, K + N, K + 2N, ... of the
+grid; a last call without --shard, or the shard that finds every run done, writes the merged
+outputs).
 `archive = DIR` also keeps each finished run's summary, discharge curve and CPU time (and
 with `archive_bodies = true` its bodies.csv) in DIR (in the repository): a run found there is
 not run again on another checkout or machine.
@@ -77,7 +79,7 @@ def load(path):
         fail(f"{path}: {e}")
     known = {"name", "scene", "facet", "seeds", "metric", "reference", "setting", "notes", "cost",
              "prepare", "grid", "set", "particles", "results", "compare_with", "archive",
-             "archive_bodies", "group_by"}
+             "archive_bodies", "group_by", "extra_grid"}
     for k in spec:
         if k not in known:
             fail(f"{path}: unknown key '{k}' (known: {', '.join(sorted(known))})")
@@ -101,18 +103,33 @@ def load(path):
     grid = spec.get("grid", {})
     if not isinstance(grid, dict):
         fail(f"{path}: [grid] must be a table of key = [values]")
-    for k, vals in grid.items():
-        if "." not in k:
-            fail(f"{path}: [grid] key '{k}': expected a scene key path such as hopper.orifice")
-        if (not isinstance(vals, list) or not vals or
-                not all(isinstance(v, (int, float, str, bool)) for v in vals)):
-            fail(f"{path}: [grid] {k} = {vals!r}: expected a non-empty list of numbers or "
-                 "strings")
-        if len(set(map(repr, vals))) != len(vals):
-            fail(f"{path}: [grid] {k} lists a value twice")
+    # [[extra_grid]]: more points where the [grid]'s product is not enough, each table crossed
+    # the same way and with the same keys (e.g. larger orifices at one half-angle only).
+    extra = spec.get("extra_grid", [])
+    if not isinstance(extra, list) or not all(isinstance(g, dict) for g in extra):
+        fail(f"{path}: extra_grid must be [[extra_grid]] tables of key = [values], like [grid]")
+    for i, g in enumerate(extra):
+        if set(g) != set(grid):
+            fail(f"{path}: [[extra_grid]] {i + 1} has the keys {sorted(g)}: expected the "
+                 f"[grid]'s, {sorted(grid)}")
+        extra[i] = {k: g[k] for k in grid}  # the [grid]'s order: the labels name them so
+    for where, g in [("[grid]", grid)] + [(f"[[extra_grid]] {i + 1}", g)
+                                           for i, g in enumerate(extra)]:
+        for k, vals in g.items():
+            if "." not in k:
+                fail(f"{path}: {where} key '{k}': expected a scene key path such as "
+                     "hopper.orifice")
+            if (not isinstance(vals, list) or not vals or
+                    not all(isinstance(v, (int, float, str, bool)) for v in vals)):
+                fail(f"{path}: {where} {k} = {vals!r}: expected a non-empty list of numbers or "
+                     "strings")
+            if len(set(map(repr, vals))) != len(vals):
+                fail(f"{path}: {where} {k} lists a value twice")
     if spec.get("metric") == "clogging" and "hopper.orifice" not in grid:
         fail(f"{path}: metric \"clogging\" needs hopper.orifice in [grid]")
-    spec["setting"] = expand(spec.get("setting", [{"label": ""}]), grid, spec.get("set", []))
+    settings = spec.get("setting", [{"label": ""}])
+    spec["setting"] = [s for g in [grid] + extra
+                       for s in expand(settings, g, spec.get("set", []))]
     if spec.get("cost", "wall_time") not in ("wall_time", "cpu_time", "steps"):
         fail(f"{path}: cost = '{spec['cost']}': expected \"wall_time\", \"cpu_time\" or "
              "\"steps\"")
@@ -129,8 +146,11 @@ def load(path):
             if k not in ("label", "set", "group", "x", "against", "values", "setting_label"):
                 fail(f"{path}: [[setting]] unknown key '{k}' (known: label, set, group, x, "
                      "against)")
-        if "label" not in s or not s["label"] or s["label"] in labels:
-            fail(f"{path}: every [[setting]] needs a unique label")
+        if "label" not in s or not s["label"]:
+            fail(f"{path}: every [[setting]] needs a label")
+        if s["label"] in labels:
+            fail(f"{path}: two settings (or grid points) are both '{s['label']}': each must "
+                 "be run once (does an [[extra_grid]] repeat a [grid] point?)")
         labels.add(s["label"])
     if spec.get("metric") == "discharge" and spec.get("reference") not in labels:
         fail(f"{path}: metric \"discharge\" needs reference = the label of a [[setting]]")
@@ -466,7 +486,10 @@ def wilson(k, n, z=1.96):
     p = k / n
     c = (p + z * z / (2 * n)) / (1 + z * z / n)
     h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return max(0.0, c - h), min(1.0, c + h)
+    # At k = 0 the lower end is 0 and at k = n the upper 1 exactly; in floating point c - h
+    # and c + h miss them by a rounding (at 10 of 10, c + h = 1 - 1e-16), which put the
+    # interval's end on the wrong side of p.
+    return (0.0 if k == 0 else max(0.0, c - h)), (1.0 if k == n else min(1.0, c + h))
 
 
 def logistic_fit(xs, ks, ns, ridge=1e-3):

@@ -65,6 +65,19 @@ $study --out "$scratch/local" >/dev/null 2>"$scratch/rerun2.log"
 [ "$(grep -c "done before" "$scratch/rerun2.log")" = 17 ] || fail "the interrupted run was not redone"
 diff <(strip "$scratch/local/critical_orifice.csv") <(strip "$scratch/mpi/critical_orifice.csv") >/dev/null \
   || fail "the redone run changed the results"
+# The same 18 points as a smaller [grid] and [[extra_grid]] tables (keys in another order):
+# the same runs, found done, and the same merged tables.
+sed "s|^scene = .*|scene = \"$src/tests/data/ensemble_hopper.toml\"|; s|^\"hopper.orifice\" = .*|\"hopper.orifice\" = [0.008, 0.02]|" \
+  "$src/tests/data/ensemble_spec.toml" > "$scratch/spec_extra.toml"
+printf '[[extra_grid]]\n"hopper.orifice" = [0.05]\n"hopper.half_angle" = [60]\n[[extra_grid]]\n"hopper.half_angle" = [30]\n"hopper.orifice" = [0.05]\n' \
+  >> "$scratch/spec_extra.toml"
+$py "$src/scripts/study.py" "$scratch/spec_extra.toml" --facet "$facet" --out "$scratch/local" >/dev/null 2>"$scratch/extra.log" \
+  || fail "the study with [[extra_grid]]: $(tail -2 "$scratch/extra.log")"
+[ "$(grep -c "done before" "$scratch/extra.log")" = 18 ] || fail "[[extra_grid]]: not the grid's 18 runs"
+for t in critical_orifice critical_orifice_fit packing_and_flow discharge_curves free_surface; do
+  diff <(strip "$scratch/local/$t.csv") <(strip "$scratch/mpi/$t.csv") >/dev/null \
+    || fail "$t.csv: the study with [[extra_grid]] differs from the local run"
+done
 # Two particle sets in one results file, one compared with the other (compare_with): the same
 # runs under two names must give a flow-rate ratio of 1 (to the tables' 6 digits).
 for p in b a; do
