@@ -80,8 +80,8 @@ void detectPair(const Model& model, const State& state, Workspace& ws, int a, in
       s << "overlap volume " << o.volume << " m^3 between body " << a << " (" << sa.name
         << ") and body " << b << " (" << sb.name << "), a depth " << c.depth
         << " m over the pair's reference area, exceeds the limit " << limit
-        << " m (max_overlap_fraction of the smaller particle's size); the time step is too large "
-           "or the impact too fast for this stiffness";
+        << " m (max_overlap_fraction of the smaller particle's size, against a wall of the "
+           "particle's); the time step is too large or the impact too fast for this stiffness";
       blowUp(state, s.str());
     }
     return;
@@ -149,7 +149,9 @@ void detectPair(const Model& model, const State& state, Workspace& ws, int a, in
         s << "the sum of their rounding radii " << sa.sweep_radius + sb.sweep_radius
           << " m (their cores intersect)";
       else
-        s << "the limit " << limit << " m (max_overlap_fraction of the smaller particle's size)";
+        s << "the limit " << limit
+          << " m (max_overlap_fraction of the smaller particle's size, against a wall of the "
+             "particle's)";
       s << "; the time step is too large or the impact too fast for this stiffness";
       blowUp(state, s.str());
     }
