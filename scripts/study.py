@@ -529,57 +529,63 @@ def at_probability(fit, p):
     return (math.log(p / (1 - p)) - a) / b if b else math.nan
 
 
-def clogging(spec, name, out, seeds, results, spec_dir):
-    """Blocking statistics over the grid. Each run is complete (the silo emptied, or the flow
-    ended with only dead zones beside the orifice: no particle centre within half the orifice
-    of its middle), blocked (no particle left for [discharge] blocked_after with particles
-    resting over the orifice: an arch) or out of time ([discharge] max_time); anything else
-    (a guard, an error) is counted as failed, shown, and left out of the runs the
-    probability is over. Per grid point: the probability of a
-    complete discharge with its 95 % Wilson interval and the flow rate of the complete runs.
-    Per particle set and half-angle: B0 (the largest orifice with no complete discharge), B100
-    (the smallest with every discharge complete; both by the definition of seeds.md study 1),
-    and a logistic fit of the probability against the orifice with its 5 % and 95 % orifices
-    and their 95 % intervals (bootstrap over the runs at each orifice, 1000 resamples; where
-    no orifice has both outcomes, the data place the change only between B0 and B100, and
-    those are the intervals)."""
-    import random
-    particles = spec.get("particles", name)
-    with open(spec["scene"], "rb") as f:
-        scene = tomllib.load(f)
-    # What the curves are per: the half-angle (the default), a [grid] key (`group_by = "KEY"`)
-    # or the [[setting]] (`group_by = "setting"`, e.g. one per particle shape); the CSVs' column
-    # for it is half_angle_deg, the key's last word, or "setting".
-    gkey = spec.get("group_by", "hopper.half_angle")
-    gcol = ("half_angle_deg" if gkey == "hopper.half_angle" else
-            "setting" if gkey == "setting" else gkey.split(".")[-1])
+# The clogging merge (metric "clogging"): clogging() below, in the steps it takes.
+CLASSIFIED = ("complete", "stopped", "blocked", "time limit")  # a run's verdicts; else failed
 
-    def group_of(st):
-        if gkey == "setting":
+
+class Curves:
+    """What the clogging curves are per: the half-angle (the default), a [grid] key
+    (`group_by = "KEY"`) or the [[setting]] (`group_by = "setting"`, e.g. one per particle
+    shape); the CSVs' column for it is half_angle_deg, the key's last word, or "setting"."""
+
+    def __init__(self, spec, name):
+        self.particles = spec.get("particles", name)
+        with open(spec["scene"], "rb") as f:
+            self.scene = tomllib.load(f)
+        self.key = spec.get("group_by", "hopper.half_angle")
+        self.col = ("half_angle_deg" if self.key == "hopper.half_angle" else
+                    "setting" if self.key == "setting" else self.key.split(".")[-1])
+        self.order = {st.get("setting_label", ""): i for i, st in enumerate(spec["setting"])}
+
+    def of(self, st):
+        """The curve a setting (a grid point) belongs to."""
+        if self.key == "setting":
             return st.get("setting_label", "")
         v = st.get("values", {})
-        if gkey == "hopper.half_angle":
-            return v.get("hopper.half_angle", scene.get("hopper", {}).get("half_angle"))
-        return v.get(gkey, "")
+        if self.key == "hopper.half_angle":
+            return v.get("hopper.half_angle", self.scene.get("hopper", {}).get("half_angle"))
+        return v.get(self.key, "")
 
-    def group_text(h):
-        return f"half-angle {h} deg" if gkey == "hopper.half_angle" else str(h)
+    def text(self, h):
+        return f"half-angle {h} deg" if self.key == "hopper.half_angle" else str(h)
+
+    def sort_key(self, h):
+        if self.key == "setting":
+            return (0, float(self.order.get(h, 0)), "")
+        return (0, float(h), "") if isinstance(h, (int, float)) else (1, 0.0, str(h))
+
+
+def runs_of(st, seeds, results):
+    """A grid point's finished runs, with their seeds, in the seeds' order."""
+    return [(sd, results[(st["label"], sd)]) for sd in seeds if (st["label"], sd) in results]
+
+
+def point_rows(spec, curves, seeds, results, name):
+    """Per grid point: the runs classified, the probability of a complete discharge with its
+    Wilson interval, the flow rate of the complete runs and the CPU time."""
     rows = []
     for st in spec["setting"]:
-        v = st.get("values", {})
-        half = group_of(st)
-        runs = [results[(st["label"], sd)] for sd in seeds if (st["label"], sd) in results]
+        runs = runs_of(st, seeds, results)
         if not runs:
             continue
-        status = [r.get("status") for r in runs]
-        flows = [r.get("flow_rate_kg_per_s") for r in runs
+        status = [r.get("status") for _, r in runs]
+        flows = [r.get("flow_rate_kg_per_s") for _, r in runs
                  if r.get("status") in ("complete", "stopped") and r.get("flow_rate_kg_per_s")]
         complete = sum(x in ("complete", "stopped") for x in status)
         # A failed run (a guard stopped it, or an error) says nothing about the discharge: it
         # is counted apart and left out of `runs` and of the probability.
-        failed = [(sd, r.get("message", "")) for sd, r in zip(
-            [sd for sd in seeds if (st["label"], sd) in results], runs)
-            if r.get("status") not in ("complete", "stopped", "blocked", "time limit")]
+        failed = [(sd, r.get("message", "")) for sd, r in runs
+                  if r.get("status") not in CLASSIFIED]
         for sd, msg in failed:
             print(f"study {name}: {st['label']}, seed {sd} failed and is left out of the "
                   f"statistics: {msg}", file=sys.stderr)
@@ -588,7 +594,8 @@ def clogging(spec, name, out, seeds, results, spec_dir):
             continue
         lo, hi = wilson(complete, classified)
         rows.append({
-            "particles": particles, gcol: half, "orifice_m": v["hopper.orifice"],
+            "particles": curves.particles, curves.col: curves.of(st),
+            "orifice_m": st.get("values", {})["hopper.orifice"],
             "runs": classified, "complete": complete,
             "blocked": sum(x == "blocked" for x in status),
             "out_of_time": sum(x == "time limit" for x in status),
@@ -597,21 +604,19 @@ def clogging(spec, name, out, seeds, results, spec_dir):
             "flow_mean_kg_s": statistics.fmean(flows) if flows else math.nan,
             "flow_sem_kg_s": statistics.stdev(flows) / math.sqrt(len(flows))
             if len(flows) > 1 else math.nan,
-            "cpu_time_s": sum(r.get("cpu_time_s") or 0 for r in runs)})
-    order = {st.get("setting_label", ""): i for i, st in enumerate(spec["setting"])}
+            "cpu_time_s": sum(r.get("cpu_time_s") or 0 for _, r in runs)})
+    rows.sort(key=lambda r: (curves.sort_key(r[curves.col]), r["orifice_m"]))
+    return rows
 
-    def angle_key(h):
-        if gkey == "setting":
-            return (0, float(order.get(h, 0)), "")
-        return (0, float(h), "") if isinstance(h, (int, float)) else (1, 0.0, str(h))
-    if not rows:
-        print(f"{name}: no finished runs to merge yet", file=sys.stderr)
-        return
-    rows.sort(key=lambda r: (angle_key(r[gcol]), r["orifice_m"]))
+
+def curve_fits(rows, curves):
+    """Per curve: B0, B100 and the logistic fit with its 5 %, 50 % and 95 % orifices and their
+    intervals."""
+    import random
     fits = []
     rng = random.Random(12345)  # the bootstrap's own seed: the same intervals every time
-    for half in sorted({r[gcol] for r in rows}, key=angle_key):
-        pts = [r for r in rows if r[gcol] == half]
+    for half in sorted({r[curves.col] for r in rows}, key=curves.sort_key):
+        pts = [r for r in rows if r[curves.col] == half]
         none = [r["orifice_m"] for r in pts if r["complete"] == 0]
         every = [r["orifice_m"] for r in pts if r["complete"] == r["runs"]]
         # B0: the largest orifice up to which no run emptied (at it and every smaller one);
@@ -653,7 +658,7 @@ def clogging(spec, name, out, seeds, results, spec_dir):
         def pct(v, q):
             v = sorted(v)
             return v[min(len(v) - 1, int(q * len(v)))] if len(v) >= 100 else math.nan
-        fits.append({"particles": particles, gcol: half,
+        fits.append({"particles": curves.particles, curves.col: half,
                      "orifices_m": " ".join(f"{x:g}" for x in xs),
                      "runs": sum(ns), "B0_m": b0, "B100_m": b100,
                      "logistic_a": fit[0] if fit else math.nan,
@@ -669,107 +674,80 @@ def clogging(spec, name, out, seeds, results, spec_dir):
                      "p50_ci_low_m": max(none) if separated else pct(boot50, 0.025),
                      "p50_ci_high_m": min(every) if separated else pct(boot50, 0.975),
                      "bootstrap_fits": len(boot5)})
+    return fits
 
-    def write_csv(path, new_rows, key):
-        """Writes new_rows into the CSV at path, replacing the rows of the same particle set
-        (another study may hold the others), whole: written beside it, then renamed. The
-        file's columns keep their order, new ones appended, so merging one study again does
-        not reorder what another wrote."""
-        old, fields = [], []
-        if os.path.exists(path):
-            with open(path) as f:
-                reader = csv.DictReader(f)
-                old = [r for r in reader if r.get(key) != str(particles)]
-                fields = list(reader.fieldnames or [])
-        for r in new_rows:
-            fields += [k for k in r if k not in fields]
-        merged = old + [{k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()}
-                        for r in new_rows]
-        def number(v):
-            try:
-                return float(v)
-            except (TypeError, ValueError):
-                return math.inf
-        merged.sort(key=lambda r: (str(r["particles"]), number(r.get(gcol)), str(r.get(gcol)),
-                                   number(r.get("orifice_m"))))
-        os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-        with open(path + ".partial", "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
-            w.writeheader()
-            w.writerows(merged)
-        os.replace(path + ".partial", path)
 
-    # The same runs, for the study's other comparisons: per grid point the packing before
-    # opening (height, free surface, how the dice lie), the flow pattern at half the mass
-    # out, and the discharge curve on the experiment's clock (past the orifice) as a mean
-    # with its spread and the times to 10 % and 50 %. Over the classified runs, as above: a
-    # run a guard stopped has no discharge to compare.
-    def values(vals):
-        return [v for v in vals if v is not None and not math.isnan(v)]
+def present(vals):
+    return [v for v in vals if v is not None and not math.isnan(v)]
 
-    def msem(vals):
-        vals = values(vals)
-        if not vals:
-            return math.nan, math.nan
-        return statistics.fmean(vals), (statistics.stdev(vals) / math.sqrt(len(vals))
-                                        if len(vals) > 1 else math.nan)
 
-    def spread(vals):
-        vals = values(vals)
-        return statistics.stdev(vals) if len(vals) > 1 else math.nan
-    extra, curves, surfaces = [], [], []
+def mean_sem(vals):
+    vals = present(vals)
+    if not vals:
+        return math.nan, math.nan
+    return statistics.fmean(vals), (statistics.stdev(vals) / math.sqrt(len(vals))
+                                    if len(vals) > 1 else math.nan)
+
+
+def spread(vals):
+    vals = present(vals)
+    return statistics.stdev(vals) if len(vals) > 1 else math.nan
+
+
+def comparison_rows(spec, curves, seeds, results):
+    """The same runs, for the study's other comparisons: per grid point the packing before
+    opening (height, free surface, how the dice lie), the flow pattern at half the mass out,
+    and the discharge curve on the experiment's clock (past the orifice) as a mean with its
+    spread and the times to 10 % and 50 %. Over the classified runs, as the probabilities
+    are: a run a guard stopped has no discharge to compare. Returns the rows of
+    packing_and_flow.csv, discharge_curves.csv and free_surface.csv."""
+    extra, mean_curves, surfaces = [], [], []
     for st in spec["setting"]:
-        v = st.get("values", {})
-        runs = [results[(st["label"], sd)] for sd in seeds if (st["label"], sd) in results]
-        runs = [r for r in runs if r.get("status") in ("complete", "stopped", "blocked",
-                                                       "time limit")]
+        orifice = st.get("values", {})["hopper.orifice"]
+        runs = [r for _, r in runs_of(st, seeds, results) if r.get("status") in CLASSIFIED]
         if not runs:
             continue
-        half = group_of(st)
-        row = {"particles": particles, gcol: half, "orifice_m": v["hopper.orifice"],
+        half = curves.of(st)
+        row = {"particles": curves.particles, curves.col: half, "orifice_m": orifice,
                "runs": len(runs)}
-        row["packing_height_m"], row["packing_height_sem_m"] = msem(
+        row["packing_height_m"], row["packing_height_sem_m"] = mean_sem(
             [r.get("packing_height_m") for r in runs])
-        sets = sorted({o["set"] for r in runs for o in (r.get("packing") or {}).get(
-            "orientation", [])})
+        packings = [r.get("packing") or {} for r in runs]
+        sets = sorted({o["set"] for p in packings for o in p.get("orientation", [])})
         for key, name_ in (("flat_on_a_face", "flat"), ("a_face_to_the_plates", "to_plates")):
             allv = []
-            for r in runs:
-                o = (r.get("packing") or {}).get("orientation", [])
+            for p in packings:
+                o = p.get("orientation", [])
                 n = sum(e["particles"] for e in o)
                 allv.append(sum(e[key] for e in o) / n if n else math.nan)
-            row[f"{name_}_fraction"], row[f"{name_}_fraction_sem"] = msem(allv)
+            row[f"{name_}_fraction"], row[f"{name_}_fraction_sem"] = mean_sem(allv)
             for set_ in sets:
-                vals = []
-                for r in runs:
-                    for e in (r.get("packing") or {}).get("orientation", []):
-                        if e["set"] == set_ and e["particles"]:
-                            vals.append(e[key] / e["particles"])
-                row[f"{name_}_{set_}"], row[f"{name_}_{set_}_sem"] = msem(vals)
+                vals = [e[key] / e["particles"] for p in packings
+                        for e in p.get("orientation", []) if e["set"] == set_ and e["particles"]]
+                row[f"{name_}_{set_}"], row[f"{name_}_{set_}_sem"] = mean_sem(vals)
         fp = [r.get("flow_pattern_at_half") or {} for r in runs]
-        speeds = values([f.get("wall_to_centre_speed") for f in fp if f])
-        row["wall_to_centre_speed"], row["wall_to_centre_speed_sem"] = msem(speeds)
+        speeds = present([f.get("wall_to_centre_speed") for f in fp if f])
+        row["wall_to_centre_speed"], row["wall_to_centre_speed_sem"] = mean_sem(speeds)
         row["wall_to_centre_runs"] = len(speeds)  # the runs that got to half the mass out
-        row["first_through_s"], _ = msem([r.get("first_through_orifice_after_opening_s")
-                                          for r in runs])
+        row["first_through_s"], _ = mean_sem([r.get("first_through_orifice_after_opening_s")
+                                              for r in runs])
         cs = [r.get("curve_past_orifice") or r.get("curve") for r in runs]
         cs = [c for c in cs if c]
         for level in (0.1, 0.5):
-            ts = values([first_time(c, level) for c in cs])
+            ts = present([first_time(c, level) for c in cs])
             col = f"t{round(100 * level)}"
             row[f"{col}_runs"] = len(ts)
             row[f"{col}_mean_s"] = statistics.fmean(ts) if ts else math.nan
             row[f"{col}_sd_s"] = spread(ts)
-        row["final_fraction_mean"] = msem([c[-1][1] for c in cs])[0]
+        row["final_fraction_mean"] = mean_sem([c[-1][1] for c in cs])[0]
         extra.append(row)
         profile = collections.defaultdict(list)
-        for r in runs:
-            for x, z in (r.get("packing") or {}).get("free_surface_x_z_m", []):
+        for p in packings:
+            for x, z in p.get("free_surface_x_z_m", []):
                 profile[round(x, 6)].append(z)
         for x in sorted(profile):
-            surfaces.append({"particles": particles, gcol: half,
-                             "orifice_m": v["hopper.orifice"], "x_m": x,
-                             "runs": len(profile[x]),
+            surfaces.append({"particles": curves.particles, curves.col: half,
+                             "orifice_m": orifice, "x_m": x, "runs": len(profile[x]),
                              "surface_z_mean_m": statistics.fmean(profile[x]),
                              "surface_z_sd_m": spread(profile[x])})
         if cs:
@@ -777,80 +755,106 @@ def clogging(spec, name, out, seeds, results, spec_dir):
             for i in range(int(t_end / 0.02) + 1):
                 t = 0.02 * i
                 vals = [at_time(c, t) for c in cs]
-                curves.append({"particles": particles, gcol: half,
-                               "orifice_m": v["hopper.orifice"], "time_since_open_s": t,
-                               "runs": len(vals), "mean_fraction_past_orifice":
-                               statistics.fmean(vals),
-                               "sd": statistics.stdev(vals) if len(vals) > 1 else 0.0})
+                mean_curves.append({"particles": curves.particles, curves.col: half,
+                                    "orifice_m": orifice, "time_since_open_s": t,
+                                    "runs": len(vals), "mean_fraction_past_orifice":
+                                    statistics.fmean(vals),
+                                    "sd": statistics.stdev(vals) if len(vals) > 1 else 0.0})
+    return extra, mean_curves, surfaces
 
-    targets = [os.path.join(out, "critical_orifice.csv")]
-    if spec.get("results"):
-        targets.append(os.path.normpath(os.path.join(spec_dir, spec["results"])))
-    def beside(path, what):
-        """critical_orifice.csv's companion files are packing_and_flow.csv and
-        discharge_curves.csv; another results name NAME.csv gets NAME_<what>.csv."""
-        if "critical_orifice" in os.path.basename(path):
-            return path.replace("critical_orifice", what)
-        return path[:-len(".csv")] + "_" + what + ".csv" if path.endswith(".csv") else \
-            path + "_" + what
-    for path in targets:
-        write_csv(path, rows, "particles")
-        write_csv(path.replace(".csv", "_fit.csv"), fits, "particles")
-        if extra:
-            write_csv(beside(path, "packing_and_flow"), extra, "particles")
-        if curves:
-            write_csv(beside(path, "discharge_curves"), curves, "particles")
-        if surfaces:
-            write_csv(beside(path, "free_surface"), surfaces, "particles")
-    # Against another particle set in the same results file (the dice study's spheres): the
-    # ratio of the flow rates of the complete runs at each half-angle and orifice both have,
-    # with its standard error (first order: the two relative errors added in quadrature).
-    other = spec.get("compare_with")
-    if other and spec.get("results"):
-        path = targets[-1]
+
+def write_merged(path, new_rows, curves):
+    """Writes new_rows into the CSV at path, replacing the rows of the same particle set
+    (another study may hold the others), whole: written beside it, then renamed. The file's
+    columns keep their order, new ones appended, so merging one study again does not reorder
+    what another wrote."""
+    old, fields = [], []
+    if os.path.exists(path):
         with open(path) as f:
-            theirs = {(r[gcol], float(r["orifice_m"])): r for r in csv.DictReader(f)
-                      if r["particles"] == other}
-        ratios = []
-        for r in rows:
-            o = theirs.get((str(r[gcol]), r["orifice_m"]))
-            if not o or r["complete"] < 2 or int(o["complete"]) < 2:
-                continue
-            fa, sa = r["flow_mean_kg_s"], r["flow_sem_kg_s"]
-            fb, sb = float(o["flow_mean_kg_s"]), float(o["flow_sem_kg_s"])
-            q = fa / fb
-            e = q * math.hypot(sa / fa, sb / fb)
-            ratios.append({gcol: r[gcol], "orifice_m": r["orifice_m"],
-                           f"{particles}_complete": r["complete"], f"{other}_complete":
-                           int(o["complete"]), f"{particles}_flow_kg_s": fa,
-                           f"{other}_flow_kg_s": fb, "flow_ratio": q, "flow_ratio_sem": e,
-                           "ci95_low": q - 1.96 * e, "ci95_high": q + 1.96 * e})
-        if ratios:
-            out_path = os.path.join(os.path.dirname(path), f"{particles}_vs_{other}.csv")
-            with open(out_path + ".partial", "w", newline="") as f:
-                w = csv.DictWriter(f, fieldnames=list(ratios[0].keys()))
-                w.writeheader()
-                w.writerows([{k: (f"{v:.6g}" if isinstance(v, float) else v)
-                              for k, v in x.items()} for x in ratios])
-            os.replace(out_path + ".partial", out_path)
-            print(f"wrote {out_path}: the flow rate of {particles} against {other}",
-                  file=sys.stderr)
+            reader = csv.DictReader(f)
+            old = [r for r in reader if r.get("particles") != str(curves.particles)]
+            fields = list(reader.fieldnames or [])
+    for r in new_rows:
+        fields += [k for k in r if k not in fields]
+    merged = old + [{k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()}
+                    for r in new_rows]
 
-    # Chart: p_complete against the orifice, one curve per half-angle, Wilson intervals as
-    # bars, the logistic fit dashed.
+    def number(v):
+        try:
+            return float(v)
+        except (TypeError, ValueError):
+            return math.inf
+    merged.sort(key=lambda r: (str(r["particles"]), number(r.get(curves.col)),
+                               str(r.get(curves.col)), number(r.get("orifice_m"))))
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(path + ".partial", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(merged)
+    os.replace(path + ".partial", path)
+
+
+def beside(path, what):
+    """critical_orifice.csv's companion files are packing_and_flow.csv, discharge_curves.csv
+    and free_surface.csv; another results name NAME.csv gets NAME_<what>.csv."""
+    if "critical_orifice" in os.path.basename(path):
+        return path.replace("critical_orifice", what)
+    return path[:-len(".csv")] + "_" + what + ".csv" if path.endswith(".csv") else \
+        path + "_" + what
+
+
+def flow_ratios(path, rows, curves, other):
+    """Against another particle set in the same results file (the dice study's spheres): the
+    ratio of the flow rates of the complete runs at each curve and orifice both have, with
+    its standard error (first order: the two relative errors added in quadrature), written to
+    PARTICLES_vs_OTHER.csv beside it."""
+    with open(path) as f:
+        theirs = {(r[curves.col], float(r["orifice_m"])): r for r in csv.DictReader(f)
+                  if r["particles"] == other}
+    ratios = []
+    for r in rows:
+        o = theirs.get((str(r[curves.col]), r["orifice_m"]))
+        if not o or r["complete"] < 2 or int(o["complete"]) < 2:
+            continue
+        fa, sa = r["flow_mean_kg_s"], r["flow_sem_kg_s"]
+        fb, sb = float(o["flow_mean_kg_s"]), float(o["flow_sem_kg_s"])
+        q = fa / fb
+        e = q * math.hypot(sa / fa, sb / fb)
+        mine = curves.particles
+        ratios.append({curves.col: r[curves.col], "orifice_m": r["orifice_m"],
+                       f"{mine}_complete": r["complete"], f"{other}_complete":
+                       int(o["complete"]), f"{mine}_flow_kg_s": fa,
+                       f"{other}_flow_kg_s": fb, "flow_ratio": q, "flow_ratio_sem": e,
+                       "ci95_low": q - 1.96 * e, "ci95_high": q + 1.96 * e})
+    if not ratios:
+        return
+    out_path = os.path.join(os.path.dirname(path), f"{curves.particles}_vs_{other}.csv")
+    with open(out_path + ".partial", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(ratios[0].keys()))
+        w.writeheader()
+        w.writerows([{k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in x.items()}
+                     for x in ratios])
+    os.replace(out_path + ".partial", out_path)
+    print(f"wrote {out_path}: the flow rate of {curves.particles} against {other}",
+          file=sys.stderr)
+
+
+def probability_chart(rows, fits, curves, chart):
+    """p_complete against the orifice, one curve per half-angle, Wilson intervals as bars,
+    the logistic fit dashed."""
     def runs_text(pts):
         lo, hi = min(r["runs"] for r in pts), max(r["runs"] for r in pts)
         return f"{lo}" if lo == hi else f"{lo} to {hi}"
 
     fig, ax = plt.subplots(figsize=(7.5, 4.8), dpi=120)
     for k, f in enumerate(fits):
-        pts = [r for r in rows if r[gcol] == f[gcol]]
+        pts = [r for r in rows if r[curves.col] == f[curves.col]]
         x = [100 * r["orifice_m"] for r in pts]
         y = [r["p_complete"] for r in pts]
         err = [[r["p_complete"] - r["ci_low"] for r in pts], [r["ci_high"] - r["p_complete"]
                                                             for r in pts]]
         line = ax.errorbar([v + 0.12 * (k - 1) for v in x], y, yerr=err, fmt="o", capsize=3,
-                           label=f"{group_text(f[gcol])} "
+                           label=f"{curves.text(f[curves.col])} "
                                  f"({runs_text(pts)} runs a point)")
         if not math.isnan(f["logistic_a"]):
             lo_x, hi_x = min(x), max(x)
@@ -861,36 +865,80 @@ def clogging(spec, name, out, seeds, results, spec_dir):
     ax.set_xlabel("orifice length B (cm)")
     ax.set_ylabel("probability of a complete discharge")
     ax.set_ylim(-0.05, 1.05)
-    ax.set_title(f"{particles}: complete discharges against the orifice", fontsize=10)
+    ax.set_title(f"{curves.particles}: complete discharges against the orifice", fontsize=10)
     ax.legend(fontsize=8, loc="lower right")
     fig.text(0.01, 0.01, "bars: 95 % Wilson intervals; dashed: logistic fit (maximum "
              "likelihood; where no orifice has both outcomes,\nits steepness is a weak "
              "prior's); the points of one orifice are spread apart to be seen", fontsize=7)
     fig.tight_layout(rect=(0, 0.06, 1, 1))
-    chart = os.path.join(out, f"{name}.png")
     fig.savefig(chart)
-    print(f"wrote {', '.join(targets)} (and *_fit.csv) and {chart}", file=sys.stderr)
+
+
+def print_clogging(rows, fits, curves):
+    """The fits, the points, and the counts as the report's markdown table (complete/runs,
+    one row per curve)."""
+    col = curves.col
     for f in fits:
-        print(f"  {particles}, {group_text(f[gcol])}: B0 {f['B0_m']} m, B100 "
+        print(f"  {curves.particles}, {curves.text(f[col])}: B0 {f['B0_m']} m, B100 "
               f"{f['B100_m']} m; logistic 5 % at {f['p05_orifice_m']:.4g} m "
               f"[{f['p05_ci_low_m']:.4g}, {f['p05_ci_high_m']:.4g}], 95 % at "
               f"{f['p95_orifice_m']:.4g} m [{f['p95_ci_low_m']:.4g}, {f['p95_ci_high_m']:.4g}]")
     for r in rows:
-        print(f"  {group_text(r[gcol])}, orifice {r['orifice_m']:g} m: "
+        print(f"  {curves.text(r[col])}, orifice {r['orifice_m']:g} m: "
               f"{r['complete']}/{r['runs']} complete, {r['blocked']} blocked, "
               f"{r['out_of_time']} out of time, {r['failed']} failed; p = {r['p_complete']:.2f} "
               f"[{r['ci_low']:.2f}, {r['ci_high']:.2f}]")
-    # The same counts as the report's markdown table: complete/runs, one row per curve.
+    angles = curves.key == "hopper.half_angle"
     orifices = sorted({r["orifice_m"] for r in rows})
-    print("  | " + ("half-angle" if gkey == "hopper.half_angle" else gcol) + " | " +
+    print("  | " + ("half-angle" if angles else col) + " | " +
           " | ".join(f"{100 * o:g} cm" for o in orifices) + " |", file=sys.stderr)
     print("  |---|" + "---|" * len(orifices), file=sys.stderr)
     for f in fits:
         cells = {r["orifice_m"]: f"{r['complete']}/{r['runs']}" for r in rows
-                 if r[gcol] == f[gcol]}
-        head = f"{f[gcol]} deg" if gkey == "hopper.half_angle" else str(f[gcol])
+                 if r[col] == f[col]}
+        head = f"{f[col]} deg" if angles else str(f[col])
         print(f"  | {head} | " + " | ".join(cells.get(o, "-") for o in orifices) + " |",
               file=sys.stderr)
+
+
+def clogging(spec, name, out, seeds, results, spec_dir):
+    """Blocking statistics over the grid. Each run is complete (the silo emptied, or the flow
+    ended with only dead zones beside the orifice: no particle centre within half the orifice
+    of its middle), blocked (no particle left for [discharge] blocked_after with particles
+    resting over the orifice: an arch) or out of time ([discharge] max_time); anything else
+    (a guard, an error) is counted as failed, shown, and left out of the runs the
+    probability is over. Per grid point: the probability of a complete discharge with its
+    95 % Wilson interval and the flow rate of the complete runs. Per particle set and
+    half-angle: B0 (the largest orifice with no complete discharge), B100 (the smallest with
+    every discharge complete; both by the definition of seeds.md study 1), and a logistic fit
+    of the probability against the orifice with its 5 % and 95 % orifices and their 95 %
+    intervals (bootstrap over the runs at each orifice, 1000 resamples; where no orifice has
+    both outcomes, the data place the change only between B0 and B100, and those are the
+    intervals). Also the comparisons' tables (comparison_rows) and, with `compare_with`, the
+    flow-rate ratio against another particle set (flow_ratios)."""
+    curves = Curves(spec, name)
+    rows = point_rows(spec, curves, seeds, results, name)
+    if not rows:
+        print(f"{name}: no finished runs to merge yet", file=sys.stderr)
+        return
+    fits = curve_fits(rows, curves)
+    extra, mean_curves, surfaces = comparison_rows(spec, curves, seeds, results)
+    targets = [os.path.join(out, "critical_orifice.csv")]
+    if spec.get("results"):
+        targets.append(os.path.normpath(os.path.join(spec_dir, spec["results"])))
+    for path in targets:
+        write_merged(path, rows, curves)
+        write_merged(path.replace(".csv", "_fit.csv"), fits, curves)
+        for what, these in (("packing_and_flow", extra), ("discharge_curves", mean_curves),
+                            ("free_surface", surfaces)):
+            if these:
+                write_merged(beside(path, what), these, curves)
+    if spec.get("compare_with") and spec.get("results"):
+        flow_ratios(targets[-1], rows, curves, spec["compare_with"])
+    chart = os.path.join(out, f"{name}.png")
+    probability_chart(rows, fits, curves, chart)
+    print(f"wrote {', '.join(targets)} (and *_fit.csv) and {chart}", file=sys.stderr)
+    print_clogging(rows, fits, curves)
 
 
 class Progress:
