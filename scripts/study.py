@@ -899,6 +899,23 @@ def print_clogging(rows, fits, curves):
         head = f"{f[col]} deg" if angles else str(f[col])
         print(f"  | {head} | " + " | ".join(cells.get(o, "-") for o in orifices) + " |",
               file=sys.stderr)
+    # And the fits as the report's second table: B0 "below" the smallest orifice where some
+    # run emptied through every one, B100 "above" the largest where some blocked at it.
+    def cm(x, ci=None):
+        text = f"{100 * x:.1f} cm"
+        return text + (f" [{100 * ci[0]:.1f}, {100 * ci[1]:.1f}]" if ci else "")
+    print("  | " + ("half-angle" if angles else col) + " | runs | B0 | B100 | logistic 5 % | "
+          "logistic 50 % | logistic 95 % |", file=sys.stderr)
+    print("  |---|---|---|---|---|---|---|", file=sys.stderr)
+    for f in fits:
+        pts = [r["orifice_m"] for r in rows if r[col] == f[col]]
+        b0 = f"below {100 * min(pts):g} cm" if math.isnan(f["B0_m"]) else cm(f["B0_m"])
+        b100 = f"above {100 * max(pts):g} cm" if math.isnan(f["B100_m"]) else cm(f["B100_m"])
+        q = [cm(f[f"p{k}_orifice_m"], (f[f"p{k}_ci_low_m"], f[f"p{k}_ci_high_m"]))
+             if not math.isnan(f[f"p{k}_orifice_m"]) else "-" for k in ("05", "50", "95")]
+        head = f"{f[col]} deg" if angles else str(f[col])
+        print(f"  | {head} | {f['runs']} | {b0} | {b100} | " + " | ".join(q) + " |",
+              file=sys.stderr)
 
 
 def clogging(spec, name, out, seeds, results, spec_dir):
