@@ -487,8 +487,8 @@ def wilson(k, n, z=1.96):
     c = (p + z * z / (2 * n)) / (1 + z * z / n)
     h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
     # At k = 0 the lower end is 0 and at k = n the upper 1 exactly; in floating point c - h
-    # and c + h miss them by a rounding (at 10 of 10, c + h = 1 - 1e-16), which put the
-    # interval's end on the wrong side of p.
+    # and c + h miss them by a rounding for some n (at 6 of 6, c + h = 1 - 1e-16; at 0 of 11,
+    # c - h = 3e-17), which put the interval's end on the wrong side of p.
     return (0.0 if k == 0 else max(0.0, c - h)), (1.0 if k == n else min(1.0, c + h))
 
 

@@ -32,13 +32,28 @@ for r in csv.DictReader(open(sys.argv[1])):
     print(r)
 PY
 }
-for t in critical_orifice critical_orifice_fit packing_and_flow discharge_curves free_surface; do
+merged="critical_orifice critical_orifice_fit packing_and_flow discharge_curves free_surface"
+for t in $merged; do
   [ -s "$scratch/local/$t.csv" ] || fail "the local run wrote no $t.csv"
   for way in mpi shard; do
     diff <(strip "$scratch/local/$t.csv") <(strip "$scratch/$way/$t.csv") >/dev/null \
       || fail "$t.csv: $way differs from the local run"
   done
 done
+
+# The merge's 95 % Wilson interval holds p = k/n for every k <= n <= 40, ending at exactly 0
+# for 0 of n and 1 for n of n (in floating point the closed form's end at 6 of 6 was
+# 1 - 1e-16, below p, and the chart's error bar negative; it fails so without the fix).
+$py - "$src/scripts" <<'PY' || fail "the Wilson interval"
+import sys
+sys.path.insert(0, sys.argv[1])
+from study import wilson
+for n in range(1, 41):
+    assert wilson(0, n)[0] == 0.0 and wilson(n, n)[1] == 1.0, n
+    for k in range(n + 1):
+        lo, hi = wilson(k, n)
+        assert 0.0 <= lo <= k / n <= hi <= 1.0, (k, n, lo, hi)
+PY
 
 # Physics: p_complete 0 below one diameter (0.8 cm), 1 at five diameters (5 cm).
 $py - "$scratch/local/critical_orifice.csv" <<'PY' || fail "physics"
@@ -74,7 +89,7 @@ printf '[[extra_grid]]\n"hopper.orifice" = [0.05]\n"hopper.half_angle" = [60]\n[
 $py "$src/scripts/study.py" "$scratch/spec_extra.toml" --facet "$facet" --out "$scratch/local" >/dev/null 2>"$scratch/extra.log" \
   || fail "the study with [[extra_grid]]: $(tail -2 "$scratch/extra.log")"
 [ "$(grep -c "done before" "$scratch/extra.log")" = 18 ] || fail "[[extra_grid]]: not the grid's 18 runs"
-for t in critical_orifice critical_orifice_fit packing_and_flow discharge_curves free_surface; do
+for t in $merged; do
   diff <(strip "$scratch/local/$t.csv") <(strip "$scratch/mpi/$t.csv") >/dev/null \
     || fail "$t.csv: the study with [[extra_grid]] differs from the local run"
 done
@@ -109,7 +124,7 @@ cp -r "$scratch/checkout1/archive" "$scratch/checkout2/"
 $py "$src/scripts/study.py" "$scratch/checkout2/spec.toml" --facet "$facet" --out "$scratch/arch2" >/dev/null 2>"$scratch/arch2.log" \
   || fail "the study from the archive"
 [ "$(grep -c "done before" "$scratch/arch2.log")" = 18 ] || fail "the archived runs were run again"
-for t in critical_orifice critical_orifice_fit packing_and_flow discharge_curves free_surface; do
+for t in $merged; do
   diff "$scratch/arch1/$t.csv" "$scratch/arch2/$t.csv" >/dev/null || fail "$t.csv: the archive's merge differs"
   diff <(strip "$scratch/arch1/$t.csv") <(strip "$scratch/mpi/$t.csv") >/dev/null || fail "$t.csv: the archived study differs from the local run"
 done
