@@ -79,7 +79,7 @@ def load(path):
         fail(f"{path}: {e}")
     known = {"name", "scene", "facet", "seeds", "metric", "reference", "setting", "notes", "cost",
              "prepare", "grid", "set", "particles", "results", "compare_with", "archive",
-             "archive_bodies", "group_by", "extra_grid"}
+             "archive_bodies", "group_by", "extra_grid", "bootstrap"}
     for k in spec:
         if k not in known:
             fail(f"{path}: unknown key '{k}' (known: {', '.join(sorted(known))})")
@@ -133,6 +133,10 @@ def load(path):
     if spec.get("cost", "wall_time") not in ("wall_time", "cpu_time", "steps"):
         fail(f"{path}: cost = '{spec['cost']}': expected \"wall_time\", \"cpu_time\" or "
              "\"steps\"")
+    if spec.get("bootstrap", "runs") not in ("runs", "seeds"):
+        fail(f"{path}: bootstrap = {spec.get('bootstrap')!r}: expected \"runs\" (resample the "
+             "runs at each orifice apart) or \"seeds\" (resample the seeds, each with its runs "
+             "at every orifice)")
     if spec.get("metric", "measured") not in ("measured", "discharge", "clogging"):
         fail(f"{path}: metric = '{spec['metric']}': expected \"measured\", \"discharge\" or "
              "\"clogging\"")
@@ -609,9 +613,25 @@ def point_rows(spec, curves, seeds, results, name):
     return rows
 
 
-def curve_fits(rows, curves):
+def seed_outcomes(spec, curves, seeds, results):
+    """Per (curve, orifice): {seed: 1 if the run was complete, 0 if not}, over the classified
+    runs, for the bootstrap over seeds."""
+    out = {}
+    for st in spec["setting"]:
+        for sd, r in runs_of(st, seeds, results):
+            if r.get("status") in CLASSIFIED:
+                key = (curves.of(st), st.get("values", {})["hopper.orifice"])
+                out.setdefault(key, {})[sd] = int(r.get("status") in ("complete", "stopped"))
+    return out
+
+
+def curve_fits(rows, curves, by_seed=None):
     """Per curve: B0, B100 and the logistic fit with its 5 %, 50 % and 95 % orifices and their
-    intervals."""
+    intervals. The intervals resample the runs at each orifice apart, or, given by_seed (from
+    seed_outcomes), the seeds: a resample draws the seeds with replacement and counts each
+    drawn seed's runs at every orifice. A seed draws the same pouring order, orientations and
+    drop positions at every grid point (scene.seed), so its runs at neighbouring orifices may
+    agree more often than independent runs would; resampling seeds keeps that."""
     import random
     fits = []
     rng = random.Random(12345)  # the bootstrap's own seed: the same intervals every time
@@ -642,9 +662,19 @@ def curve_fits(rows, curves):
         if fit:
             outcomes = {r["orifice_m"]: [1] * r["complete"] + [0] * (r["runs"] - r["complete"])
                         for r in pts}
+            pool = sorted({sd for x in xs for sd in (by_seed or {}).get((half, x), {})})
             for _ in range(1000):
-                kb = [sum(rng.choice(outcomes[x]) for _ in range(n)) for x, n in zip(xs, ns)]
-                fb = logistic_fit(xs, kb, ns)
+                if by_seed is None:
+                    xb, nb = xs, ns
+                    kb = [sum(rng.choice(outcomes[x]) for _ in range(n)) for x, n in zip(xs, ns)]
+                else:
+                    drawn = [rng.choice(pool) for _ in pool]
+                    xb, kb, nb = [], [], []
+                    for x in xs:
+                        got = [by_seed[(half, x)][sd] for sd in drawn if sd in by_seed[(half, x)]]
+                        if got:
+                            xb.append(x), kb.append(sum(got)), nb.append(len(got))
+                fb = logistic_fit(xb, kb, nb)
                 if fb and fb[1] > 0:
                     boot5.append(at_probability(fb, 0.05))
                     boot95.append(at_probability(fb, 0.95))
@@ -673,7 +703,8 @@ def curve_fits(rows, curves):
                      "p50_orifice_m": d50,
                      "p50_ci_low_m": max(none) if separated else pct(boot50, 0.025),
                      "p50_ci_high_m": min(every) if separated else pct(boot50, 0.975),
-                     "bootstrap_fits": len(boot5)})
+                     "bootstrap_fits": len(boot5),
+                     "bootstrap_over": "runs" if by_seed is None else "seeds"})
     return fits
 
 
@@ -929,7 +960,8 @@ def clogging(spec, name, out, seeds, results, spec_dir):
     half-angle: B0 (the largest orifice with no complete discharge), B100 (the smallest with
     every discharge complete; both by the definition of seeds.md study 1), and a logistic fit
     of the probability against the orifice with its 5 % and 95 % orifices and their 95 %
-    intervals (bootstrap over the runs at each orifice, 1000 resamples; where no orifice has
+    intervals (bootstrap, 1000 resamples, over the runs at each orifice or, with `bootstrap =
+    "seeds"`, over the seeds (curve_fits says why); where no orifice has
     both outcomes, the data place the change only between B0 and B100, and those are the
     intervals). Also the comparisons' tables (comparison_rows) and, with `compare_with`, the
     flow-rate ratio against another particle set (flow_ratios)."""
@@ -938,7 +970,8 @@ def clogging(spec, name, out, seeds, results, spec_dir):
     if not rows:
         print(f"{name}: no finished runs to merge yet", file=sys.stderr)
         return
-    fits = curve_fits(rows, curves)
+    fits = curve_fits(rows, curves, seed_outcomes(spec, curves, seeds, results)
+                      if spec.get("bootstrap") == "seeds" else None)
     extra, mean_curves, surfaces = comparison_rows(spec, curves, seeds, results)
     targets = [os.path.join(out, "critical_orifice.csv")]
     if spec.get("results"):

@@ -55,6 +55,31 @@ for n in range(1, 41):
         assert 0.0 <= lo <= k / n <= hi <= 1.0, (k, n, lo, hi)
 PY
 
+# The bootstrap over seeds keeps a seed's runs together. Where every seed has its own
+# threshold orifice (it blocks below, empties above: its runs at neighbouring orifices agree),
+# the 50 % orifice moves with the mean threshold of the seeds drawn, so its interval is about
+# sqrt(9 orifices / 2) = 2 times the one from resampling each orifice's runs apart (which
+# treats them as independent); the fit itself is the same. Fails if the seeds' runs are drawn
+# apart.
+$py - "$src/scripts" <<'PY' || fail "the bootstrap over seeds"
+import sys
+sys.path.insert(0, sys.argv[1])
+from study import curve_fits
+class Curves:
+    col, particles = "half_angle_deg", "t"
+    def sort_key(self, h):
+        return (0, float(h), "")
+xs = [round(0.06 + 0.01 * j, 2) for j in range(9)]
+by_seed = {(60, x): {sd: int(x > 0.055 + 0.01 * (sd % 9)) for sd in range(1, 21)} for x in xs}
+rows = [{"half_angle_deg": 60, "orifice_m": x, "runs": 20,
+         "complete": sum(by_seed[(60, x)].values())} for x in xs]
+(s,), (r,) = curve_fits(rows, Curves(), by_seed), curve_fits(rows, Curves())
+assert (s["bootstrap_over"], r["bootstrap_over"]) == ("seeds", "runs")
+assert s["p50_orifice_m"] == r["p50_orifice_m"]
+ratio = (s["p50_ci_high_m"] - s["p50_ci_low_m"]) / (r["p50_ci_high_m"] - r["p50_ci_low_m"])
+assert 1.5 < ratio < 2.7, ratio
+PY
+
 # Physics: p_complete 0 below one diameter (0.8 cm), 1 at five diameters (5 cm).
 $py - "$scratch/local/critical_orifice.csv" <<'PY' || fail "physics"
 import csv, sys
