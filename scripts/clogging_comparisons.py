@@ -180,7 +180,9 @@ def main():
     ax.set_title("flow pattern at half the mass out (about 0: core flow; about 1: mass flow)",
                  fontsize=9)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=3, loc="center")
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, hi + 0.3 * (hi - lo))  # room above the curves for the legend
+    ax.legend(fontsize=7, ncol=3, loc="upper center")
     fig.text(0.01, 0.01, "over the runs that reached half the mass out, where at least three "
              "did (packing_and_flow.csv has every point); bars: standard errors", fontsize=7)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
