@@ -673,7 +673,9 @@ def curve_fits(rows, curves, by_seed=None):
                     for x in xs:
                         got = [by_seed[(half, x)][sd] for sd in drawn if sd in by_seed[(half, x)]]
                         if got:
-                            xb.append(x), kb.append(sum(got)), nb.append(len(got))
+                            xb.append(x)
+                            kb.append(sum(got))
+                            nb.append(len(got))
                 fb = logistic_fit(xb, kb, nb)
                 if fb and fb[1] > 0:
                     boot5.append(at_probability(fb, 0.05))
@@ -961,9 +963,8 @@ def clogging(spec, name, out, seeds, results, spec_dir):
     every discharge complete; both by the definition of seeds.md study 1), and a logistic fit
     of the probability against the orifice with its 5 % and 95 % orifices and their 95 %
     intervals (bootstrap, 1000 resamples, over the runs at each orifice or, with `bootstrap =
-    "seeds"`, over the seeds (curve_fits says why); where no orifice has
-    both outcomes, the data place the change only between B0 and B100, and those are the
-    intervals). Also the comparisons' tables (comparison_rows) and, with `compare_with`, the
+    "seeds"`, over the seeds (curve_fits says why); where no orifice has both outcomes, the
+    data place the change only between B0 and B100, and those are the intervals). Also the comparisons' tables (comparison_rows) and, with `compare_with`, the
     flow-rate ratio against another particle set (flow_ratios)."""
     curves = Curves(spec, name)
     rows = point_rows(spec, curves, seeds, results, name)
