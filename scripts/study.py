@@ -660,9 +660,11 @@ def curve_fits(rows, curves, by_seed=None):
         d50 = at_probability(fit, 0.5) if fit else math.nan
         boot5, boot95, boot50 = [], [], []
         if fit:
-            outcomes = {r["orifice_m"]: [1] * r["complete"] + [0] * (r["runs"] - r["complete"])
-                        for r in pts}
-            pool = sorted({sd for x in xs for sd in (by_seed or {}).get((half, x), {})})
+            if by_seed is None:
+                outcomes = {r["orifice_m"]: [1] * r["complete"] + [0] * (r["runs"] - r["complete"])
+                            for r in pts}
+            else:
+                pool = sorted({sd for x in xs for sd in by_seed[(half, x)]})
             for _ in range(1000):
                 if by_seed is None:
                     xb, nb = xs, ns
@@ -964,8 +966,9 @@ def clogging(spec, name, out, seeds, results, spec_dir):
     of the probability against the orifice with its 5 % and 95 % orifices and their 95 %
     intervals (bootstrap, 1000 resamples, over the runs at each orifice or, with `bootstrap =
     "seeds"`, over the seeds (curve_fits says why); where no orifice has both outcomes, the
-    data place the change only between B0 and B100, and those are the intervals). Also the comparisons' tables (comparison_rows) and, with `compare_with`, the
-    flow-rate ratio against another particle set (flow_ratios)."""
+    data place the change only between B0 and B100, and those are the intervals). Also the
+    comparisons' tables (comparison_rows) and, with `compare_with`, the flow-rate ratio
+    against another particle set (flow_ratios)."""
     curves = Curves(spec, name)
     rows = point_rows(spec, curves, seeds, results, name)
     if not rows:
